@@ -142,7 +142,10 @@ fn locate(axis: &[f64], index: &AxisIndex, x: f64) -> (usize, f64) {
         // First index with axis[i] > x, minus one: the cell's lower corner.
         axis.partition_point(|&a| a <= x) - 1
     } else {
-        let b = ((x - index.origin) * index.inv_width) as usize;
+        // `x` is inside the axis, so the bucket is in [0, buckets] (at most MAX_BUCKETS):
+        // a conversion to `u32` is exact and, unlike one to `usize`, a single instruction's
+        // work on x86-64 without AVX-512.
+        let b = ((x - index.origin) * index.inv_width) as u32 as usize;
         index.first_cell[b.min(index.first_cell.len() - 1)] as usize
     };
     while i + 2 < n && axis[i + 1] <= x {

@@ -14,7 +14,6 @@
 //! share separately (a simplification: the sum may exceed the limit by up to the share of
 //! the second axle).
 
-use super::kernel::prepared::{AxleAt, Lean};
 use super::step::{Drive, OperatingState, BALANCE_TOL_N};
 use crate::powertrain::{Allocation, Axle, OperatingPoint};
 use crate::road_load::Forces;
@@ -49,7 +48,13 @@ impl TwoAxles {
         rv.powertrain.rear = None;
         rv.powertrain.layout = rear.layout.clone();
         rv.powertrain.transmission_efficiency = rear.transmission_efficiency;
-        rv.powertrain.motor = Arc::clone(&rear.motor);
+        // The same motor on both axles shares one `Arc`, so that both axles share their
+        // prepared columns and the kernel sees them alike (`sim::kernel::prepared`).
+        rv.powertrain.motor = if *rear.motor == *vehicle.powertrain.motor {
+            Arc::clone(&vehicle.powertrain.motor)
+        } else {
+            Arc::clone(&rear.motor)
+        };
         rv.powertrain.disconnect_clutch = false;
         rv.auxiliaries.clear();
         let front = Drive::from_arc(Arc::new(fv));
@@ -114,9 +119,12 @@ impl TwoAxles {
     #[inline(always)]
     fn table_share(&self, f: f64, v: f64) -> f64 {
         let half = (FORCE_POINTS / 2) as f64;
-        let i = ((v / SPEED_STEP_MPS).round() as usize).min(self.speeds - 1);
-        let j =
-            ((f / self.max_force_n * half + half).round().max(0.0) as usize).min(FORCE_POINTS - 1);
+        // Nearest grid point: `x + 0.5` truncated (the cast saturates below zero), which is
+        // `round` for these non-negative and clamped values without a call into libm on
+        // processors without SSE4.1's rounding instruction.
+        // (`as u32` saturates as `as usize` does, and converts in fewer instructions.)
+        let i = ((v / SPEED_STEP_MPS + 0.5) as u32 as usize).min(self.speeds - 1);
+        let j = ((f / self.max_force_n * half + half + 0.5) as u32 as usize).min(FORCE_POINTS - 1);
         f64::from(self.table[i * FORCE_POINTS + j])
     }
 
@@ -131,20 +139,16 @@ impl TwoAxles {
     /// One operating point with the allocation applied.
     #[inline(always)]
     pub(crate) fn step(&self, forces: Forces, f: f64, v: f64) -> OperatingState {
-        match self.allocation {
-            Allocation::Equal => self.split(forces, f, v, 0.5),
-            Allocation::Fixed(x) => self.split(forces, f, v, x),
-            Allocation::Optimal => {
-                let equal = self.split(forces, f, v, 0.5);
-                let x = self.table_share(f, v);
-                if (x - 0.5).abs() < 1e-9 {
-                    return equal;
-                }
+        let (first, candidate) = self.candidate_shares(f, v);
+        let first = self.split(forces, f, v, first);
+        match candidate {
+            None => first,
+            Some(x) => {
                 let best = self.split(forces, f, v, x);
-                if best.battery_power_w() < equal.battery_power_w() {
+                if best.battery_power_w() < first.battery_power_w() {
                     best
                 } else {
-                    equal
+                    first
                 }
             }
         }
@@ -160,64 +164,33 @@ impl TwoAxles {
         &self.rear
     }
 
-    /// [`step`](Self::step) on a prepared step (see [`super::kernel`]): each axle's lean
-    /// step at its share, summed and chosen as `step` does. `aux_w` is both axles'
-    /// auxiliary power (what `battery_power_w` adds).
-    #[allow(clippy::too_many_arguments)]
+    /// The shares [`step`](Self::step) evaluates at speed `v` (m/s) and wheel force `f`
+    /// (N): the front share it starts from and, under `optimal`, the table's share when it
+    /// differs from the equal split (the step keeps whichever of the two draws less battery
+    /// power; `None`: the first is the step's).
     #[inline(always)]
-    pub(crate) fn lean_step(
-        &self,
-        a: &AxleAt,
-        power_limit_a_w: f64,
-        b: &AxleAt,
-        power_limit_b_w: f64,
-        aux_w: f64,
-        f: f64,
-        v: f64,
-    ) -> Lean {
-        let split = |share: f64| {
-            let x = self.front.lean_axle_step(a, power_limit_a_w, f * share, v);
-            let y = self
-                .rear
-                .lean_axle_step(b, power_limit_b_w, f * (1.0 - share), v);
-            x.plus(&y)
-        };
-        let battery_w = |l: &Lean| l.traction_w + aux_w - l.regen_w;
+    pub(crate) fn candidate_shares(&self, f: f64, v: f64) -> (f64, Option<f64>) {
         match self.allocation {
-            Allocation::Equal => split(0.5),
-            Allocation::Fixed(x) => split(x),
+            Allocation::Equal => (0.5, None),
+            Allocation::Fixed(x) => (x, None),
             Allocation::Optimal => {
-                let equal = split(0.5);
                 let x = self.table_share(f, v);
-                if (x - 0.5).abs() < 1e-9 {
-                    return equal;
-                }
-                let best = split(x);
-                if battery_w(&best) < battery_w(&equal) {
-                    best
-                } else {
-                    equal
-                }
+                (0.5, ((x - 0.5).abs() >= 1e-9).then_some(x))
             }
         }
     }
 
     /// The front share a step uses at speed `v` (m/s) and wheel force `f` (N).
     pub(crate) fn share_at(&self, f: f64, v: f64) -> f64 {
-        match self.allocation {
-            Allocation::Equal => 0.5,
-            Allocation::Fixed(x) => x,
-            Allocation::Optimal => {
-                let x = self.table_share(f, v);
-                let forces = Forces::default();
+        let forces = Forces::default();
+        match self.candidate_shares(f, v) {
+            (first, Some(x))
                 if self.split(forces, f, v, x).battery_power_w()
-                    < self.split(forces, f, v, 0.5).battery_power_w()
-                {
-                    x
-                } else {
-                    0.5
-                }
+                    < self.split(forces, f, v, first).battery_power_w() =>
+            {
+                x
             }
+            (first, _) => first,
         }
     }
 }

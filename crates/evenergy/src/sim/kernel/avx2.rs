@@ -1,6 +1,6 @@
 //! The AVX2 lockstep path: four vehicles per 256-bit register over one prepared cycle.
 //!
-//! Every operation is the lean scalar step's (`prepared::LeanAxle::step`) on four lanes:
+//! Every operation is the lean scalar step's (`prepared::LeanAxle::step_at`) on four lanes:
 //! IEEE add, subtract, multiply, divide, compare, minimum and maximum of `f64`, exactly
 //! rounded like their scalar forms, and never fused (no FMA), so each lane gives the scalar
 //! step's bits. All three power-flow states are evaluated where any lane is in them and

@@ -2,11 +2,13 @@
 //! before step `i + 1`, the per-step cycle and motor-speed values read once for the block,
 //! the vehicles' coefficients kept as a structure of arrays (`Lanes`).
 //!
-//! Two paths, the same arithmetic in the same order as the lean scalar step (no fused
-//! multiply-add), so every path gives the scalar step's bits:
-//! * scalar: a loop over the block's vehicles inside the loop over steps (portable);
-//! * AVX2 (`sim/kernel/avx2.rs`, x86-64 with AVX2 at run time): four vehicles per 256-bit
-//!   register, the map lookup done with per-lane loads.
+//! The lockstep runs with AVX2 (`sim/kernel/avx2.rs`, x86-64 with AVX2 at run time): four
+//! vehicles per 256-bit register, the map lookup done with per-lane loads, the same
+//! arithmetic in the same order as the lean scalar step (no fused multiply-add), so it gives
+//! the scalar step's bits. Without AVX2 (or under `--kernel scalar`) each vehicle runs alone
+//! on the scalar kernel, which on scalar code is faster than a portable lockstep (the one
+//! this module had: 2.6 s for 100,000 runs of `udds-million` on 2 cores, against 1.9-2.0 s
+//! a run at a time).
 //!
 //! A block runs in lockstep when every vehicle has one driven axle, no fallback reason, and
 //! the same axle columns (motor, wheel radius and gear, spin losses, regeneration cut-off) and
@@ -16,7 +18,7 @@
 use super::super::cycle::{general_ledger, CycleOptions};
 use super::super::ledger::{EnvelopeTally, Ledger};
 use super::super::step::Drive;
-use super::prepared::{run_scalar, LeanAxle, PreparedCycle, Sums};
+use super::prepared::{run_scalar, PreparedCycle, Sums};
 use super::{avx2_available, Kernel, KernelRequest};
 use crate::cycle::Cycle;
 use crate::vehicle::G_MPS2;
@@ -113,7 +115,11 @@ pub fn run_block(
         .collect();
     let mut fast_out = Vec::with_capacity(fast.len());
     let mut kernel = Kernel::Scalar;
-    let shared = (lockstep_blocker(&fast).is_none())
+    // The lockstep pays only with AVX2: on scalar code a run at a time over the prepared
+    // cycle (`prepared::run_scalar`, in passes) is faster (100,000 runs of `udds-million`
+    // on 2 cores: 1.9-2.0 s, against 2.6 s for the portable lockstep this replaced).
+    let simd = request == KernelRequest::Auto && avx2_available();
+    let shared = (simd && lockstep_blocker(&fast).is_none())
         .then(|| shared_columns(&p, &fast))
         .flatten();
     match shared {
@@ -122,20 +128,19 @@ pub fn run_block(
             let lanes = Lanes::new(&fast);
             let clutch = fast[0].clutch();
             let mut sums = [Sums::default(); LANES];
-            let simd = request == KernelRequest::Auto && avx2_available();
             #[cfg(target_arch = "x86_64")]
-            let ran = simd && super::avx2::run(&p, &cols, &motor, &lanes, clutch, &mut sums);
+            let ran = super::avx2::run(&p, &cols, &motor, &lanes, clutch, &mut sums);
             #[cfg(not(target_arch = "x86_64"))]
-            let ran = simd && false;
+            let ran = false;
             if ran {
                 kernel = Kernel::Avx2Batch;
+                for (d, s) in fast.iter().zip(sums) {
+                    let mut l = s.l;
+                    p.road_terms(d.road(), d.aux_power_w(), &mut l);
+                    fast_out.push((l, s.e));
+                }
             } else {
-                run_scalar_lockstep(&p, &cols, &motor, &lanes, clutch, fast.len(), &mut sums);
-            }
-            for (d, s) in fast.iter().zip(sums) {
-                let mut l = s.l;
-                p.road_terms(d.road(), d.aux_power_w(), &mut l);
-                fast_out.push((l, s.e));
+                fast_out.extend(fast.iter().map(|d| run_scalar(d, &p)));
             }
         }
         None => fast_out.extend(fast.iter().map(|d| run_scalar(d, &p))),
@@ -162,50 +167,4 @@ fn shared_columns(
         .iter()
         .all(|d| Arc::ptr_eq(&p.columns(d), &cols))
         .then_some(cols)
-}
-
-/// The portable lockstep: for each step, each vehicle of the block.
-fn run_scalar_lockstep(
-    p: &PreparedCycle,
-    cols: &super::prepared::AxleColumns,
-    motor: &crate::powertrain::Motor,
-    lanes: &Lanes,
-    clutch: bool,
-    n: usize,
-    sums: &mut [Sums; LANES],
-) {
-    let mut axles = [LeanAxle::default(); LANES];
-    for (k, axle) in axles.iter_mut().enumerate().take(n) {
-        *axle = LeanAxle {
-            motoring_torque_per_n: lanes.mtpn[k],
-            braking_torque_per_n: lanes.btpn[k],
-            eta_t: lanes.eta_t[k],
-            inv_eta_t: lanes.inv_eta_t[k],
-            eta_out: lanes.eta_out[k],
-            eta_in: lanes.eta_in[k],
-            eta_i: lanes.eta_i[k],
-            recovery: lanes.recovery[k],
-            clutch,
-        };
-    }
-    let pl = cols.power_limit_w;
-    for (s, c) in p.steps.iter().zip(&cols.at) {
-        for k in 0..n {
-            let f = lane_force(lanes, k, s);
-            let lean = axles[k].step(motor, c, pl, f, s.v);
-            sums[k].add(&lean, f, s.v, s.dt, c.speed_excess_rpm);
-        }
-    }
-}
-
-/// [`super::prepared::force_n`] from lane `k`'s coefficients (the grade coefficient is carried mass times g,
-/// as `force_n` multiplies it first).
-#[inline(always)]
-fn lane_force(l: &Lanes, k: usize, s: &super::prepared::Step) -> f64 {
-    let v = s.v;
-    let aero = l.lin[k] * v + l.quad[k] * v * v;
-    let rolling = l.roll[k] * s.cos_moving;
-    let grade = l.grade[k] * s.sin;
-    let inertia = l.inertial[k] * s.a;
-    aero + rolling + grade + inertia
 }

@@ -15,9 +15,10 @@
 //!   and whether regeneration is on. A batch whose runs vary mass, road load or auxiliaries
 //!   shares one set; a run that changes the wheel radius builds its own.
 //!
-//! The step itself (`LeanAxle::step`) is the general step's arithmetic in the same
-//! order on these columns, so traction, regeneration, every loss and the envelope tally are
-//! the general step's to the last bit; only the factored road-load and auxiliary terms differ
+//! The step itself (the map lookup `LeanAxle::efficiency`, then `LeanAxle::step_at`) is the
+//! general step's arithmetic in the same order on these columns, run in passes over chunks
+//! of steps (`run_one_axle`, `run_two_axles`), so traction, regeneration, every loss and the
+//! envelope tally are the general step's to the last bit; only the factored road-load and auxiliary terms differ
 //! by rounding (a relative 1e-15). Cases outside it (a trace, enforced limits, a
 //! regeneration or charge power limit, whose solve needs the whole map) run the general
 //! step; [`super::choose`] says which and why.
@@ -381,14 +382,7 @@ pub(crate) fn run_scalar(drive: &Drive, p: &PreparedCycle) -> (Ledger, EnvelopeT
     let mut sums = Sums::default();
     let road = drive.road();
     match drive.two_axles() {
-        None => {
-            let cols = p.columns(drive);
-            for (s, c) in p.steps.iter().zip(&cols.at) {
-                let f = force_n(road, s);
-                let lean = drive.lean_axle_step(c, cols.power_limit_w, f, s.v);
-                sums.add(&lean, f, s.v, s.dt, c.speed_excess_rpm);
-            }
-        }
+        None => run_one_axle(drive, p, road, &mut sums),
         Some(ax) => run_two_axles(ax, p, road, &mut sums),
     }
     let mut l = sums.l;
@@ -396,19 +390,114 @@ pub(crate) fn run_scalar(drive: &Drive, p: &PreparedCycle) -> (Ledger, EnvelopeT
     (l, sums.e)
 }
 
+/// Steps per pass of [`run_one_axle`] (its buffers stay in the first-level cache).
+const CHUNK: usize = 64;
+
+/// One driven axle over a prepared cycle, in three passes per chunk of steps: the wheel
+/// forces, then the map lookups, then the power flow and the sums. Each pass is short
+/// enough that the processor overlaps many steps of it; one pass over the whole step
+/// chains the force, the cell search, the interpolation and two divisions and leaves the
+/// processor waiting on each step's latency. The arithmetic is [`LeanAxle::step_at`]'s, so
+/// the bits are the same.
+fn run_one_axle(drive: &Drive, p: &PreparedCycle, road: &RoadLoad, sums: &mut Sums) {
+    let cols = p.columns(drive);
+    let axle = drive.lean_axle();
+    let motor = drive.motor_arc();
+    let pl = cols.power_limit_w;
+    let mut f = [0.0; CHUNK];
+    let mut eff = [0.0; CHUNK];
+    for (steps, at) in p.steps.chunks(CHUNK).zip(cols.at.chunks(CHUNK)) {
+        let n = steps.len();
+        for (fi, s) in f[..n].iter_mut().zip(steps) {
+            *fi = force_n(road, s);
+        }
+        for ((e, (&fi, s)), c) in eff[..n].iter_mut().zip(f.iter().zip(steps)).zip(at) {
+            *e = axle.efficiency(motor, c, fi, s.v);
+        }
+        for ((&e, (&fi, s)), c) in eff[..n].iter().zip(f.iter().zip(steps)).zip(at) {
+            let lean = axle.step_at(c, pl, fi, s.v, e);
+            sums.add(&lean, fi, s.v, s.dt, c.speed_excess_rpm);
+        }
+    }
+}
+
+/// Two driven axles over a prepared cycle, in passes per chunk as [`run_one_axle`]: the
+/// wheel forces and the shares the allocation evaluates; each axle's map lookups at each
+/// share; the power flows, the allocation's choice and the sums. The arithmetic is the
+/// general step's ([`TwoAxles::step`]), so the bits are the same.
 fn run_two_axles(ax: &TwoAxles, p: &PreparedCycle, road: &RoadLoad, sums: &mut Sums) {
     let (cf, cr) = (p.columns(ax.front()), p.columns(ax.rear()));
+    let (fa, ra) = (ax.front().lean_axle(), ax.rear().lean_axle());
+    let (fm, rm) = (ax.front().motor_arc(), ax.rear().motor_arc());
+    let (plf, plr) = (cf.power_limit_w, cr.power_limit_w);
     let aux_w = ax.front().aux_power_w() + ax.rear().aux_power_w();
-    for ((s, a), b) in p.steps.iter().zip(&cf.at).zip(&cr.at) {
-        let f = force_n(road, s);
-        let lean = ax.lean_step(a, cf.power_limit_w, b, cr.power_limit_w, aux_w, f, s.v);
-        sums.add(
-            &lean,
-            f,
-            s.v,
-            s.dt,
-            a.speed_excess_rpm.max(b.speed_excess_rpm),
-        );
+    // Axles alike (the same constants, motor, speeds and columns): at the equal split both
+    // compute the same values, so the front's are used twice (`a + a` is the sum of two
+    // equal terms to the bit).
+    let alike = fa == ra && Arc::ptr_eq(&cf, &cr) && Arc::ptr_eq(fm, rm);
+    let mut f = [0.0; CHUNK];
+    // The first share and the candidate (NaN: none), per step.
+    let mut share = [[0.0; 2]; CHUNK];
+    // Map efficiencies: [front, rear] at the first share, then at the candidate.
+    let mut eff = [[1.0; 4]; CHUNK];
+    let steps_at = p
+        .steps
+        .chunks(CHUNK)
+        .zip(cf.at.chunks(CHUNK))
+        .zip(cr.at.chunks(CHUNK));
+    for ((steps, at_f), at_r) in steps_at {
+        let n = steps.len();
+        for ((fi, sh), s) in f[..n].iter_mut().zip(share.iter_mut()).zip(steps) {
+            *fi = force_n(road, s);
+            let (first, candidate) = ax.candidate_shares(*fi, s.v);
+            *sh = [first, candidate.unwrap_or(f64::NAN)];
+        }
+        for (i, e) in eff[..n].iter_mut().enumerate() {
+            let (x, v, [first, cand]) = (f[i], steps[i].v, share[i]);
+            let (a, b) = (&at_f[i], &at_r[i]);
+            e[0] = fa.efficiency(fm, a, x * first, v);
+            // Alike axles at an even split (the rear's share is the front's to the bit).
+            let twin = alike && (1.0 - first).to_bits() == first.to_bits();
+            e[1] = if twin {
+                e[0]
+            } else {
+                ra.efficiency(rm, b, x * (1.0 - first), v)
+            };
+            if !cand.is_nan() {
+                e[2] = fa.efficiency(fm, a, x * cand, v);
+                e[3] = ra.efficiency(rm, b, x * (1.0 - cand), v);
+            }
+        }
+        for i in 0..n {
+            let (x, s, [first, cand], e) = (f[i], &steps[i], share[i], &eff[i]);
+            let (a, b) = (&at_f[i], &at_r[i]);
+            let split = |sh: f64, ef: f64, er: f64| {
+                let front = fa.step_at(a, plf, x * sh, s.v, ef);
+                let rear = ra.step_at(b, plr, x * (1.0 - sh), s.v, er);
+                front.plus(&rear)
+            };
+            let twin = alike && (1.0 - first).to_bits() == first.to_bits();
+            let mut lean = if twin {
+                let half = fa.step_at(a, plf, x * first, s.v, e[0]);
+                half.plus(&half)
+            } else {
+                split(first, e[0], e[1])
+            };
+            if !cand.is_nan() {
+                let best = split(cand, e[2], e[3]);
+                let battery_w = |l: &Lean| l.traction_w + aux_w - l.regen_w;
+                if battery_w(&best) < battery_w(&lean) {
+                    lean = best;
+                }
+            }
+            sums.add(
+                &lean,
+                x,
+                s.v,
+                s.dt,
+                a.speed_excess_rpm.max(b.speed_excess_rpm),
+            );
+        }
     }
 }
 
@@ -443,50 +532,82 @@ impl Drive {
             clutch: self.clutch(),
         }
     }
-
-    /// [`Drive::axle_step`] on a prepared step (see [`LeanAxle::step`]).
-    #[inline(always)]
-    pub(crate) fn lean_axle_step(&self, c: &AxleAt, power_limit_w: f64, f: f64, v: f64) -> Lean {
-        self.lean_axle()
-            .step(self.motor_arc(), c, power_limit_w, f, v)
-    }
 }
 
 impl LeanAxle {
-    /// [`Drive::axle_step`] on a prepared step: the same arithmetic in the same order, for a
-    /// drive without limits enforced and without a regeneration or charge power limit.
+    /// The generating map applies: regeneration is on and the motors' share of the
+    /// braking power exceeds their spin loss.
     #[inline(always)]
-    pub(crate) fn step(
+    fn generates(&self, c: &AxleAt, braking_w: f64) -> bool {
+        c.regen_on && braking_w * self.recovery * self.eta_t > c.spin_w
+    }
+
+    /// The map efficiency [`step_at`](Self::step_at) needs at wheel force `f` and speed `v`:
+    /// the motoring map's when motoring, the generating map's when the motors generate,
+    /// 1 (unused) otherwise.
+    #[inline(always)]
+    pub(crate) fn efficiency(&self, motor: &Motor, c: &AxleAt, f: f64, v: f64) -> f64 {
+        if f > BALANCE_TOL_N {
+            let t = f * self.motoring_torque_per_n;
+            motor
+                .motoring()
+                .efficiency_in_speed_cell(c.mot_is as usize, c.mot_fs, t)
+        } else if f < -BALANCE_TOL_N && self.generates(c, -(f * v)) {
+            let t = f * self.braking_torque_per_n;
+            motor
+                .generating()
+                .efficiency_in_speed_cell(c.gen_is as usize, c.gen_fs, t)
+        } else {
+            1.0
+        }
+    }
+
+    /// [`step`](Self::step) with the map efficiency `eff` from
+    /// [`efficiency`](Self::efficiency).
+    #[inline(always)]
+    pub(crate) fn step_at(&self, c: &AxleAt, power_limit_w: f64, f: f64, v: f64, eff: f64) -> Lean {
+        if f > BALANCE_TOL_N {
+            self.motoring_at(c, power_limit_w, f, v, eff)
+        } else if f < -BALANCE_TOL_N {
+            self.braking_at(c, power_limit_w, f, v, eff)
+        } else {
+            self.balanced_at(c)
+        }
+    }
+
+    /// A step's powers before any flows: the axle's spin loss, nothing else.
+    #[inline(always)]
+    fn idle(c: &AxleAt) -> Lean {
+        Lean {
+            spin_loss_w: c.spin_w,
+            ..Lean::default()
+        }
+    }
+
+    /// The battery draw of `elec_w` W at the inverter's AC side.
+    #[inline(always)]
+    fn draw(&self, s: &mut Lean, elec_w: f64) {
+        let dc = elec_w / self.eta_i;
+        s.inverter_w = dc - elec_w;
+        s.battery_w = s.traction_w - dc;
+    }
+
+    /// [`step_at`](Self::step_at) for a motoring force (`f > BALANCE_TOL_N`).
+    #[inline(always)]
+    pub(crate) fn motoring_at(
         &self,
-        motor: &Motor,
         c: &AxleAt,
         power_limit_w: f64,
         f: f64,
         v: f64,
+        eff: f64,
     ) -> Lean {
         let wheel_power_w = f * v;
         let spin_w = c.spin_w;
-        let mut s = Lean {
-            spin_loss_w: spin_w,
-            ..Lean::default()
-        };
-        let (eta_t, inv_eta_t, eta_out, eta_in, eta_i) = (
-            self.eta_t,
-            self.inv_eta_t,
-            self.eta_out,
-            self.eta_in,
-            self.eta_i,
-        );
-        let draw = |s: &mut Lean, elec_w: f64| {
-            let dc = elec_w / eta_i;
-            s.inverter_w = dc - elec_w;
-            s.battery_w = s.traction_w - dc;
-        };
-        if f > BALANCE_TOL_N {
+        let mut s = Self::idle(c);
+        let (inv_eta_t, eta_out) = (self.inv_eta_t, self.eta_out);
+        {
             let t = f * self.motoring_torque_per_n;
-            let eff = motor
-                .motoring()
-                .efficiency_in_speed_cell(c.mot_is as usize, c.mot_fs, t);
             s.torque_excess_nm = Envelope::torque_excess_at(&c.env, power_limit_w, t);
             let shaft = wheel_power_w * inv_eta_t;
             s.transmission_w = shaft - wheel_power_w;
@@ -495,14 +616,38 @@ impl LeanAxle {
             if map_loss >= spin_w {
                 s.traction_w = shaft / (eff * eta_out);
                 s.motor_loss_w = map_loss;
-                draw(&mut s, map_elec);
+                self.draw(&mut s, map_elec);
             } else {
                 s.motor_loss_w = spin_w;
                 let elec = shaft + spin_w;
                 s.traction_w = elec / eta_out;
-                draw(&mut s, elec);
+                self.draw(&mut s, elec);
             }
-        } else if f < -BALANCE_TOL_N {
+        }
+        s
+    }
+
+    /// [`step_at`](Self::step_at) for a braking force (`f < -BALANCE_TOL_N`).
+    #[inline(always)]
+    pub(crate) fn braking_at(
+        &self,
+        c: &AxleAt,
+        power_limit_w: f64,
+        f: f64,
+        v: f64,
+        eff: f64,
+    ) -> Lean {
+        let wheel_power_w = f * v;
+        let spin_w = c.spin_w;
+        let mut s = Self::idle(c);
+        let (eta_t, inv_eta_t, eta_out, eta_in, eta_i) = (
+            self.eta_t,
+            self.inv_eta_t,
+            self.eta_out,
+            self.eta_in,
+            self.eta_i,
+        );
+        {
             let braking_w = -wheel_power_w;
             let recovery = self.recovery;
             let share_w = if c.regen_on {
@@ -510,12 +655,8 @@ impl LeanAxle {
             } else {
                 0.0
             };
-            if c.regen_on && share_w > spin_w {
+            if self.generates(c, braking_w) {
                 let t = f * self.braking_torque_per_n;
-                let eff =
-                    motor
-                        .generating()
-                        .efficiency_in_speed_cell(c.gen_is as usize, c.gen_fs, t);
                 s.torque_excess_nm = Envelope::torque_excess_at(&c.env, power_limit_w, t);
                 let shaft_in = share_w;
                 let regen = shaft_in * eff * eta_in;
@@ -539,7 +680,7 @@ impl LeanAxle {
                 } else {
                     s.regen_w = 0.0;
                     s.traction_w = -elec / eta_out;
-                    draw(&mut s, -elec);
+                    self.draw(&mut s, -elec);
                 }
             } else {
                 let absorbed = spin_w.min(braking_w * eta_t);
@@ -553,16 +694,25 @@ impl LeanAxle {
                     s.motor_loss_w = spin_w;
                     if deficit > 0.0 {
                         s.traction_w = deficit / eta_out;
-                        draw(&mut s, deficit);
+                        self.draw(&mut s, deficit);
                     }
                 }
             }
-        } else if self.clutch {
+        }
+        s
+    }
+
+    /// [`step_at`](Self::step_at) for a balanced force (`|f| <= BALANCE_TOL_N`).
+    #[inline(always)]
+    pub(crate) fn balanced_at(&self, c: &AxleAt) -> Lean {
+        let spin_w = c.spin_w;
+        let mut s = Self::idle(c);
+        if self.clutch {
             s.spin_loss_w = 0.0;
         } else if spin_w > 0.0 {
             s.motor_loss_w = spin_w;
-            s.traction_w = spin_w / eta_out;
-            draw(&mut s, spin_w);
+            s.traction_w = spin_w / self.eta_out;
+            self.draw(&mut s, spin_w);
         }
         s
     }
