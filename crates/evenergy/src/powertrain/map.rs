@@ -36,7 +36,7 @@ struct AxisIndex {
     origin: f64,
     inv_width: f64,
     first_cell: Vec<u32>,
-    /// 1 / (axis[i + 1] - axis[i]) for every cell.
+    /// `1 / (axis[i + 1] - axis[i])` for every cell.
     inv_cell: Vec<f64>,
 }
 

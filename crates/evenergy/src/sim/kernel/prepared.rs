@@ -562,8 +562,10 @@ impl LeanAxle {
         }
     }
 
-    /// [`step`](Self::step) with the map efficiency `eff` from
-    /// [`efficiency`](Self::efficiency).
+    /// One step of this axle at wheel force `f` (N) and speed `v` (m/s), with the map
+    /// efficiency `eff` from [`efficiency`](Self::efficiency): [`Drive::axle_step`]'s
+    /// arithmetic in the same order, for a drive without limits enforced and without a
+    /// regeneration or charge power limit.
     #[inline(always)]
     pub(crate) fn step_at(&self, c: &AxleAt, power_limit_w: f64, f: f64, v: f64, eff: f64) -> Lean {
         if f > BALANCE_TOL_N {
@@ -594,7 +596,7 @@ impl LeanAxle {
 
     /// [`step_at`](Self::step_at) for a motoring force (`f > BALANCE_TOL_N`).
     #[inline(always)]
-    pub(crate) fn motoring_at(
+    fn motoring_at(
         &self,
         c: &AxleAt,
         power_limit_w: f64,
@@ -606,30 +608,28 @@ impl LeanAxle {
         let spin_w = c.spin_w;
         let mut s = Self::idle(c);
         let (inv_eta_t, eta_out) = (self.inv_eta_t, self.eta_out);
-        {
-            let t = f * self.motoring_torque_per_n;
-            s.torque_excess_nm = Envelope::torque_excess_at(&c.env, power_limit_w, t);
-            let shaft = wheel_power_w * inv_eta_t;
-            s.transmission_w = shaft - wheel_power_w;
-            let map_elec = shaft / eff;
-            let map_loss = map_elec - shaft;
-            if map_loss >= spin_w {
-                s.traction_w = shaft / (eff * eta_out);
-                s.motor_loss_w = map_loss;
-                self.draw(&mut s, map_elec);
-            } else {
-                s.motor_loss_w = spin_w;
-                let elec = shaft + spin_w;
-                s.traction_w = elec / eta_out;
-                self.draw(&mut s, elec);
-            }
+        let t = f * self.motoring_torque_per_n;
+        s.torque_excess_nm = Envelope::torque_excess_at(&c.env, power_limit_w, t);
+        let shaft = wheel_power_w * inv_eta_t;
+        s.transmission_w = shaft - wheel_power_w;
+        let map_elec = shaft / eff;
+        let map_loss = map_elec - shaft;
+        if map_loss >= spin_w {
+            s.traction_w = shaft / (eff * eta_out);
+            s.motor_loss_w = map_loss;
+            self.draw(&mut s, map_elec);
+        } else {
+            s.motor_loss_w = spin_w;
+            let elec = shaft + spin_w;
+            s.traction_w = elec / eta_out;
+            self.draw(&mut s, elec);
         }
         s
     }
 
     /// [`step_at`](Self::step_at) for a braking force (`f < -BALANCE_TOL_N`).
     #[inline(always)]
-    pub(crate) fn braking_at(
+    fn braking_at(
         &self,
         c: &AxleAt,
         power_limit_w: f64,
@@ -647,55 +647,53 @@ impl LeanAxle {
             self.eta_in,
             self.eta_i,
         );
-        {
-            let braking_w = -wheel_power_w;
-            let recovery = self.recovery;
-            let share_w = if c.regen_on {
-                braking_w * recovery * eta_t
+        let braking_w = -wheel_power_w;
+        let recovery = self.recovery;
+        let share_w = if c.regen_on {
+            braking_w * recovery * eta_t
+        } else {
+            0.0
+        };
+        if self.generates(c, braking_w) {
+            let t = f * self.braking_torque_per_n;
+            s.torque_excess_nm = Envelope::torque_excess_at(&c.env, power_limit_w, t);
+            let shaft_in = share_w;
+            let regen = shaft_in * eff * eta_in;
+            s.friction_w = braking_w * (1.0 - recovery);
+            s.transmission_w = braking_w * recovery - shaft_in;
+            let map_loss = shaft_in * (1.0 - eff);
+            let elec = if map_loss >= spin_w {
+                s.regen_w = regen;
+                s.motor_loss_w = map_loss;
+                shaft_in - map_loss
             } else {
-                0.0
+                s.motor_loss_w = spin_w;
+                shaft_in - spin_w
             };
-            if self.generates(c, braking_w) {
-                let t = f * self.braking_torque_per_n;
-                s.torque_excess_nm = Envelope::torque_excess_at(&c.env, power_limit_w, t);
-                let shaft_in = share_w;
-                let regen = shaft_in * eff * eta_in;
-                s.friction_w = braking_w * (1.0 - recovery);
-                s.transmission_w = braking_w * recovery - shaft_in;
-                let map_loss = shaft_in * (1.0 - eff);
-                let elec = if map_loss >= spin_w {
-                    s.regen_w = regen;
-                    s.motor_loss_w = map_loss;
-                    shaft_in - map_loss
-                } else {
-                    s.motor_loss_w = spin_w;
-                    shaft_in - spin_w
-                };
-                if elec >= 0.0 {
-                    if map_loss < spin_w {
-                        s.regen_w = elec * eta_in;
-                    }
-                    s.inverter_w = elec * (1.0 - eta_i);
-                    s.battery_w = elec * eta_i - s.regen_w;
-                } else {
-                    s.regen_w = 0.0;
-                    s.traction_w = -elec / eta_out;
-                    self.draw(&mut s, -elec);
+            if elec >= 0.0 {
+                if map_loss < spin_w {
+                    s.regen_w = elec * eta_in;
                 }
+                s.inverter_w = elec * (1.0 - eta_i);
+                s.battery_w = elec * eta_i - s.regen_w;
             } else {
-                let absorbed = spin_w.min(braking_w * eta_t);
-                let deficit = spin_w - absorbed;
-                if self.clutch && deficit > 0.0 {
-                    s.spin_loss_w = 0.0;
-                    s.friction_w = braking_w;
-                } else {
-                    s.friction_w = braking_w - absorbed * inv_eta_t;
-                    s.transmission_w = absorbed * (inv_eta_t - 1.0);
-                    s.motor_loss_w = spin_w;
-                    if deficit > 0.0 {
-                        s.traction_w = deficit / eta_out;
-                        self.draw(&mut s, deficit);
-                    }
+                s.regen_w = 0.0;
+                s.traction_w = -elec / eta_out;
+                self.draw(&mut s, -elec);
+            }
+        } else {
+            let absorbed = spin_w.min(braking_w * eta_t);
+            let deficit = spin_w - absorbed;
+            if self.clutch && deficit > 0.0 {
+                s.spin_loss_w = 0.0;
+                s.friction_w = braking_w;
+            } else {
+                s.friction_w = braking_w - absorbed * inv_eta_t;
+                s.transmission_w = absorbed * (inv_eta_t - 1.0);
+                s.motor_loss_w = spin_w;
+                if deficit > 0.0 {
+                    s.traction_w = deficit / eta_out;
+                    self.draw(&mut s, deficit);
                 }
             }
         }
@@ -704,7 +702,7 @@ impl LeanAxle {
 
     /// [`step_at`](Self::step_at) for a balanced force (`|f| <= BALANCE_TOL_N`).
     #[inline(always)]
-    pub(crate) fn balanced_at(&self, c: &AxleAt) -> Lean {
+    fn balanced_at(&self, c: &AxleAt) -> Lean {
         let spin_w = c.spin_w;
         let mut s = Self::idle(c);
         if self.clutch {
