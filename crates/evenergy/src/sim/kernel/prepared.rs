@@ -596,14 +596,7 @@ impl LeanAxle {
 
     /// [`step_at`](Self::step_at) for a motoring force (`f > BALANCE_TOL_N`).
     #[inline(always)]
-    fn motoring_at(
-        &self,
-        c: &AxleAt,
-        power_limit_w: f64,
-        f: f64,
-        v: f64,
-        eff: f64,
-    ) -> Lean {
+    fn motoring_at(&self, c: &AxleAt, power_limit_w: f64, f: f64, v: f64, eff: f64) -> Lean {
         let wheel_power_w = f * v;
         let spin_w = c.spin_w;
         let mut s = Self::idle(c);
@@ -629,14 +622,7 @@ impl LeanAxle {
 
     /// [`step_at`](Self::step_at) for a braking force (`f < -BALANCE_TOL_N`).
     #[inline(always)]
-    fn braking_at(
-        &self,
-        c: &AxleAt,
-        power_limit_w: f64,
-        f: f64,
-        v: f64,
-        eff: f64,
-    ) -> Lean {
+    fn braking_at(&self, c: &AxleAt, power_limit_w: f64, f: f64, v: f64, eff: f64) -> Lean {
         let wheel_power_w = f * v;
         let spin_w = c.spin_w;
         let mut s = Self::idle(c);
