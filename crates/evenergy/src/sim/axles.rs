@@ -36,6 +36,9 @@ pub struct TwoAxles {
     /// `optimal`: front share per (speed index, force index), row-major by speed.
     table: Vec<f32>,
     max_force_n: f64,
+    /// Force points per N (`(FORCE_POINTS / 2) / max_force_n`): a product per step, not a
+    /// quotient.
+    points_per_n: f64,
     speeds: usize,
 }
 
@@ -65,6 +68,7 @@ impl TwoAxles {
             allocation: vehicle.powertrain.allocation,
             table: Vec::new(),
             max_force_n: 0.0,
+            points_per_n: 0.0,
             speeds: 0,
         };
         if ax.allocation == Allocation::Optimal {
@@ -95,6 +99,7 @@ impl TwoAxles {
         self.speeds = (top_mps / SPEED_STEP_MPS).ceil().max(1.0) as usize + 1;
         self.max_force_n = Self::peak_force_n(&self.front) + Self::peak_force_n(&self.rear);
         let half = (FORCE_POINTS / 2) as f64;
+        self.points_per_n = half / self.max_force_n;
         let mut table = Vec::with_capacity(self.speeds * FORCE_POINTS);
         for i in 0..self.speeds {
             let v = (i as f64 * SPEED_STEP_MPS).max(0.1);
@@ -124,7 +129,7 @@ impl TwoAxles {
         // processors without SSE4.1's rounding instruction.
         // (`as u32` saturates as `as usize` does, and converts in fewer instructions.)
         let i = ((v / SPEED_STEP_MPS + 0.5) as u32 as usize).min(self.speeds - 1);
-        let j = ((f / self.max_force_n * half + half + 0.5) as u32 as usize).min(FORCE_POINTS - 1);
+        let j = ((f * self.points_per_n + half + 0.5) as u32 as usize).min(FORCE_POINTS - 1);
         f64::from(self.table[i * FORCE_POINTS + j])
     }
 
