@@ -18,10 +18,10 @@
 //! The step itself (the map lookup `LeanAxle::efficiency`, then `LeanAxle::step_at`) is the
 //! general step's arithmetic in the same order on these columns, run in passes over chunks
 //! of steps (`run_one_axle`, `run_two_axles`), so traction, regeneration, every loss and the
-//! envelope tally are the general step's to the last bit; only the factored road-load and auxiliary terms differ
-//! by rounding (a relative 1e-15). Cases outside it (a trace, enforced limits, a
-//! regeneration or charge power limit, whose solve needs the whole map) run the general
-//! step; [`super::choose`] says which and why.
+//! envelope tally are the general step's to the last bit; only the factored road-load and
+//! auxiliary terms differ by rounding (a relative 1e-15). Cases outside it (a trace,
+//! enforced limits, a regeneration or charge power limit, whose solve needs the whole map)
+//! run the general step; [`super::choose`] says which and why.
 
 use super::super::axles::TwoAxles;
 use super::super::ledger::{EnvelopeTally, Ledger};
