@@ -52,8 +52,12 @@ impl TwoAxles {
         rv.powertrain.layout = rear.layout.clone();
         rv.powertrain.transmission_efficiency = rear.transmission_efficiency;
         // The same motor on both axles shares one `Arc`, so that both axles share their
-        // prepared columns and the kernel sees them alike (`sim::kernel::prepared`).
-        rv.powertrain.motor = if *rear.motor == *vehicle.powertrain.motor {
+        // prepared columns and the kernel sees them alike (`sim::kernel::prepared`). A
+        // vehicle file naming one motor twice already shares it (`vehicle::file`); two equal
+        // motors built apart are compared whole, once per `Drive`.
+        let same = Arc::ptr_eq(&rear.motor, &vehicle.powertrain.motor)
+            || *rear.motor == *vehicle.powertrain.motor;
+        rv.powertrain.motor = if same {
             Arc::clone(&vehicle.powertrain.motor)
         } else {
             Arc::clone(&rear.motor)

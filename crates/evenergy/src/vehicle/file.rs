@@ -493,7 +493,7 @@ impl VehicleFile {
                 "only a central motor can be disconnected (in-wheel motors turn with their wheels)",
             ));
         }
-        let motor = load_motor_from(&p.motor, source)?;
+        let motor = Arc::new(load_motor_from(&p.motor, source)?);
         let rear = match &p.rear {
             Some(r) => Some(Axle {
                 layout: parse_layout(
@@ -507,7 +507,13 @@ impl VehicleFile {
                     "powertrain.rear.transmission_efficiency",
                     r.transmission_efficiency,
                 )?,
-                motor: Arc::new(load_motor_from(&r.motor, source)?),
+                // The same motor named on both axles is loaded once and shared, so the
+                // axles share their prepared columns in the kernels.
+                motor: if r.motor == p.motor {
+                    Arc::clone(&motor)
+                } else {
+                    Arc::new(load_motor_from(&r.motor, source)?)
+                },
             }),
             None => None,
         };
@@ -536,7 +542,7 @@ impl VehicleFile {
             )?,
             inverter_efficiency: c
                 .fraction("powertrain.inverter_efficiency", p.inverter_efficiency)?,
-            motor: Arc::new(motor),
+            motor,
             braking_recovery_fraction: recovery,
             regen_min_speed_mps: c.bounded(
                 "powertrain.regen_min_speed_kmh",
