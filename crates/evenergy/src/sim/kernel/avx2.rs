@@ -16,7 +16,8 @@
 use super::lockstep::{Lanes, LANES};
 use super::prepared::{AxleColumns, PreparedCycle, Sums};
 use crate::powertrain::{EfficiencyMap, Motor, RPM_TO_RAD_S};
-use crate::sim::step::BALANCE_TOL_N;
+use crate::road_load::RoadLoad;
+use crate::sim::step::{Drive, BALANCE_TOL_N};
 use std::arch::x86_64::*;
 
 /// Run the block with AVX2 when this processor has it; `false` (nothing done) when not.
@@ -36,6 +37,23 @@ pub(super) fn run(
     // arrays of the register's size (`to_array`).
     unsafe { run_avx2(p, cols, motor, lanes, clutch, sums) };
     true
+}
+
+/// The scalar kernel's passes ([`super::prepared::passes`]) compiled with AVX2, when this
+/// processor has it; `false` (nothing done) when not.
+pub(super) fn passes(drive: &Drive, p: &PreparedCycle, road: &RoadLoad, sums: &mut Sums) -> bool {
+    if !std::arch::is_x86_feature_detected!("avx2") {
+        return false;
+    }
+    // SAFETY: `passes_avx2` needs AVX2, detected on this processor just above; it reads and
+    // writes only through references and bounds-checked slices.
+    unsafe { passes_avx2(drive, p, road, sums) };
+    true
+}
+
+#[target_feature(enable = "avx2")]
+fn passes_avx2(drive: &Drive, p: &PreparedCycle, road: &RoadLoad, sums: &mut Sums) {
+    super::prepared::passes(drive, p, road, sums);
 }
 
 #[inline]

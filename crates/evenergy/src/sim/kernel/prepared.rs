@@ -381,13 +381,33 @@ impl Sums {
 pub(crate) fn run_scalar(drive: &Drive, p: &PreparedCycle) -> (Ledger, EnvelopeTally) {
     let mut sums = Sums::default();
     let road = drive.road();
-    match drive.two_axles() {
-        None => run_one_axle(drive, p, road, &mut sums),
-        Some(ax) => run_two_axles(ax, p, road, &mut sums),
-    }
+    run_passes(drive, p, road, &mut sums);
     let mut l = sums.l;
     p.road_terms(road, drive.aux_power_w(), &mut l);
     (l, sums.e)
+}
+
+/// The passes, compiled for AVX2 when this processor has it (x86-64, `super::avx2`) and
+/// for the target's baseline otherwise. The AVX2 build is the same Rust: its arithmetic is
+/// the same operations in the same order (Rust never fuses a product and a sum unless asked
+/// to), so its bits are the baseline's; it takes fewer instructions (three-operand forms,
+/// fewer register copies).
+#[inline(always)]
+fn run_passes(drive: &Drive, p: &PreparedCycle, road: &RoadLoad, sums: &mut Sums) {
+    #[cfg(target_arch = "x86_64")]
+    if super::avx2::passes(drive, p, road, sums) {
+        return;
+    }
+    passes(drive, p, road, sums);
+}
+
+/// One or two axles over a prepared cycle.
+#[inline(always)]
+pub(super) fn passes(drive: &Drive, p: &PreparedCycle, road: &RoadLoad, sums: &mut Sums) {
+    match drive.two_axles() {
+        None => run_one_axle(drive, p, road, sums),
+        Some(ax) => run_two_axles(ax, p, road, sums),
+    }
 }
 
 /// Steps per pass of [`run_one_axle`] (its buffers stay in the first-level cache).
@@ -399,6 +419,7 @@ const CHUNK: usize = 64;
 /// chains the force, the cell search, the interpolation and two divisions and leaves the
 /// processor waiting on each step's latency. The arithmetic is [`LeanAxle::step_at`]'s, so
 /// the bits are the same.
+#[inline(always)]
 fn run_one_axle(drive: &Drive, p: &PreparedCycle, road: &RoadLoad, sums: &mut Sums) {
     let cols = p.columns(drive);
     let axle = drive.lean_axle();
@@ -425,6 +446,7 @@ fn run_one_axle(drive: &Drive, p: &PreparedCycle, road: &RoadLoad, sums: &mut Su
 /// wheel forces and the shares the allocation evaluates; each axle's map lookups at each
 /// share; the power flows, the allocation's choice and the sums. The arithmetic is the
 /// general step's ([`TwoAxles::step`]), so the bits are the same.
+#[inline(always)]
 fn run_two_axles(ax: &TwoAxles, p: &PreparedCycle, road: &RoadLoad, sums: &mut Sums) {
     let (cf, cr) = (p.columns(ax.front()), p.columns(ax.rear()));
     let (fa, ra) = (ax.front().lean_axle(), ax.rear().lean_axle());
@@ -699,5 +721,47 @@ impl LeanAxle {
             self.draw(&mut s, spin_w);
         }
         s
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::cycle::builtin_cycles;
+    use crate::vehicle::load_vehicle;
+
+    /// The passes as dispatched (AVX2 where this processor has it) give the baseline build's
+    /// bits, for one and two axles on every built-in cycle.
+    #[test]
+    fn dispatched_passes_give_the_baseline_bits() {
+        for name in ["iwm-aev", "baseline-ev", "iwm-aev-4wd"] {
+            let drive = Drive::new(&load_vehicle(name).unwrap());
+            for (cycle, _) in builtin_cycles() {
+                let p = PreparedCycle::of(&Cycle::builtin(cycle).unwrap(), None);
+                let (mut a, mut b) = (Sums::default(), Sums::default());
+                run_passes(&drive, &p, drive.road(), &mut a);
+                passes(&drive, &p, drive.road(), &mut b);
+                let bits = |s: &Sums| {
+                    let l = &s.l;
+                    [
+                        l.traction_j,
+                        l.regen_j,
+                        l.friction_brake_j,
+                        l.motor_loss_j,
+                        l.spin_loss_j,
+                        l.transmission_loss_j,
+                        l.inverter_loss_j,
+                        l.battery_loss_j,
+                        l.wheel_positive_j,
+                        l.wheel_negative_j,
+                        s.e.max_torque_excess_nm,
+                        s.e.max_speed_excess_rpm,
+                    ]
+                    .map(f64::to_bits)
+                };
+                assert_eq!(bits(&a), bits(&b), "{name} on {cycle}");
+                assert_eq!(a.e.outside, b.e.outside, "{name} on {cycle}");
+            }
+        }
     }
 }
