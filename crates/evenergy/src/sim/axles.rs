@@ -4,9 +4,11 @@
 //! For `optimal`, building the drive tabulates over speed (1 m/s steps up to the slower
 //! axle's top speed) and demanded wheel force (129 points across both axles' peak force,
 //! motoring and braking) the front share, out of 0, 1/20, ..., 1, that draws the least
-//! battery power. A step looks the nearest cell up and evaluates that share and the equal
-//! split, keeping the cheaper: so `optimal` never costs more than `equal` at any operating
-//! point, and a step stays two table reads plus two axle evaluations.
+//! battery power there (the equal split unless another share draws less by more than
+//! 1e-9 W). A step looks the nearest grid point up and uses its share: a table read and the
+//! two axles' evaluations, no search. Between grid points the tabulated share can draw a
+//! little more than the equal split would at that step; over every built-in cycle `optimal`
+//! uses less energy than `equal` (`tests/axles.rs`).
 //!
 //! The auxiliaries are charged once (on the front axle); both axles' motors spin. The
 //! reported motor speed, torque and efficiency are the front axle's; the envelope check is
@@ -148,19 +150,7 @@ impl TwoAxles {
     /// One operating point with the allocation applied.
     #[inline(always)]
     pub(crate) fn step(&self, forces: Forces, f: f64, v: f64) -> OperatingState {
-        let (first, candidate) = self.candidate_shares(f, v);
-        let first = self.split(forces, f, v, first);
-        match candidate {
-            None => first,
-            Some(x) => {
-                let best = self.split(forces, f, v, x);
-                if best.battery_power_w() < first.battery_power_w() {
-                    best
-                } else {
-                    first
-                }
-            }
-        }
+        self.split(forces, f, v, self.share_at(f, v))
     }
 
     /// The front axle, compiled.
@@ -173,33 +163,15 @@ impl TwoAxles {
         &self.rear
     }
 
-    /// The shares [`step`](Self::step) evaluates at speed `v` (m/s) and wheel force `f`
-    /// (N): the front share it starts from and, under `optimal`, the table's share when it
-    /// differs from the equal split (the step keeps whichever of the two draws less battery
-    /// power; `None`: the first is the step's).
+    /// The front share a step uses at speed `v` (m/s) and wheel force `f` (N): the
+    /// allocation's fixed share, or under `optimal` the table's share at the nearest grid
+    /// point (a lookup, no evaluation).
     #[inline(always)]
-    pub(crate) fn candidate_shares(&self, f: f64, v: f64) -> (f64, Option<f64>) {
-        match self.allocation {
-            Allocation::Equal => (0.5, None),
-            Allocation::Fixed(x) => (x, None),
-            Allocation::Optimal => {
-                let x = self.table_share(f, v);
-                (0.5, ((x - 0.5).abs() >= 1e-9).then_some(x))
-            }
-        }
-    }
-
-    /// The front share a step uses at speed `v` (m/s) and wheel force `f` (N).
     pub(crate) fn share_at(&self, f: f64, v: f64) -> f64 {
-        let forces = Forces::default();
-        match self.candidate_shares(f, v) {
-            (first, Some(x))
-                if self.split(forces, f, v, x).battery_power_w()
-                    < self.split(forces, f, v, first).battery_power_w() =>
-            {
-                x
-            }
-            (first, _) => first,
+        match self.allocation {
+            Allocation::Equal => 0.5,
+            Allocation::Fixed(x) => x,
+            Allocation::Optimal => self.table_share(f, v),
         }
     }
 }

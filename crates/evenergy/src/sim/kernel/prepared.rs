@@ -443,25 +443,24 @@ fn run_one_axle(drive: &Drive, p: &PreparedCycle, road: &RoadLoad, sums: &mut Su
 }
 
 /// Two driven axles over a prepared cycle, in passes per chunk as [`run_one_axle`]: the
-/// wheel forces and the shares the allocation evaluates; each axle's map lookups at each
-/// share; the power flows, the allocation's choice and the sums. The arithmetic is the
-/// general step's ([`TwoAxles::step`]), so the bits are the same.
+/// wheel forces and the allocation's front share; each axle's map lookup at its part of the
+/// force; the power flows and the sums. The arithmetic is the general step's
+/// ([`TwoAxles::step`]), so the bits are the same.
 #[inline(always)]
 fn run_two_axles(ax: &TwoAxles, p: &PreparedCycle, road: &RoadLoad, sums: &mut Sums) {
     let (cf, cr) = (p.columns(ax.front()), p.columns(ax.rear()));
     let (fa, ra) = (ax.front().lean_axle(), ax.rear().lean_axle());
     let (fm, rm) = (ax.front().motor_arc(), ax.rear().motor_arc());
     let (plf, plr) = (cf.power_limit_w, cr.power_limit_w);
-    let aux_w = ax.front().aux_power_w() + ax.rear().aux_power_w();
     // Axles alike (the same constants, motor, speeds and columns): at the equal split both
     // compute the same values, so the front's are used twice (`a + a` is the sum of two
     // equal terms to the bit).
     let alike = fa == ra && Arc::ptr_eq(&cf, &cr) && Arc::ptr_eq(fm, rm);
     let mut f = [0.0; CHUNK];
-    // The first share and the candidate (NaN: none), per step.
-    let mut share = [[0.0; 2]; CHUNK];
-    // Map efficiencies: [front, rear] at the first share, then at the candidate.
-    let mut eff = [[1.0; 4]; CHUNK];
+    // The front share, per step.
+    let mut share = [0.0; CHUNK];
+    // Map efficiencies, [front, rear].
+    let mut eff = [[1.0; 2]; CHUNK];
     let steps_at = p
         .steps
         .chunks(CHUNK)
@@ -471,47 +470,30 @@ fn run_two_axles(ax: &TwoAxles, p: &PreparedCycle, road: &RoadLoad, sums: &mut S
         let n = steps.len();
         for ((fi, sh), s) in f[..n].iter_mut().zip(share.iter_mut()).zip(steps) {
             *fi = force_n(road, s);
-            let (first, candidate) = ax.candidate_shares(*fi, s.v);
-            *sh = [first, candidate.unwrap_or(f64::NAN)];
+            *sh = ax.share_at(*fi, s.v);
         }
         for (i, e) in eff[..n].iter_mut().enumerate() {
-            let (x, v, [first, cand]) = (f[i], steps[i].v, share[i]);
+            let (x, v, sh) = (f[i], steps[i].v, share[i]);
             let (a, b) = (&at_f[i], &at_r[i]);
-            e[0] = fa.efficiency(fm, a, x * first, v);
+            e[0] = fa.efficiency(fm, a, x * sh, v);
             // Alike axles at an even split (the rear's share is the front's to the bit).
-            let twin = alike && (1.0 - first).to_bits() == first.to_bits();
+            let twin = alike && (1.0 - sh).to_bits() == sh.to_bits();
             e[1] = if twin {
                 e[0]
             } else {
-                ra.efficiency(rm, b, x * (1.0 - first), v)
+                ra.efficiency(rm, b, x * (1.0 - sh), v)
             };
-            if !cand.is_nan() {
-                e[2] = fa.efficiency(fm, a, x * cand, v);
-                e[3] = ra.efficiency(rm, b, x * (1.0 - cand), v);
-            }
         }
         for i in 0..n {
-            let (x, s, [first, cand], e) = (f[i], &steps[i], share[i], &eff[i]);
+            let (x, s, sh, e) = (f[i], &steps[i], share[i], &eff[i]);
             let (a, b) = (&at_f[i], &at_r[i]);
-            let split = |sh: f64, ef: f64, er: f64| {
-                let front = fa.step_at(a, plf, x * sh, s.v, ef);
-                let rear = ra.step_at(b, plr, x * (1.0 - sh), s.v, er);
-                front.plus(&rear)
-            };
-            let twin = alike && (1.0 - first).to_bits() == first.to_bits();
-            let mut lean = if twin {
-                let half = fa.step_at(a, plf, x * first, s.v, e[0]);
-                half.plus(&half)
+            let twin = alike && (1.0 - sh).to_bits() == sh.to_bits();
+            let front = fa.step_at(a, plf, x * sh, s.v, e[0]);
+            let lean = if twin {
+                front.plus(&front)
             } else {
-                split(first, e[0], e[1])
+                front.plus(&ra.step_at(b, plr, x * (1.0 - sh), s.v, e[1]))
             };
-            if !cand.is_nan() {
-                let best = split(cand, e[2], e[3]);
-                let battery_w = |l: &Lean| l.traction_w + aux_w - l.regen_w;
-                if battery_w(&best) < battery_w(&lean) {
-                    lean = best;
-                }
-            }
             sums.add(
                 &lean,
                 x,
