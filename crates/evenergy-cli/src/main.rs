@@ -1,4 +1,6 @@
 //! `evenergy`: command-line front end of the evenergy model.
+// Warnings and errors go through `output::note`, which cannot panic on a stderr that has gone.
+#![deny(clippy::print_stderr)]
 
 mod commands;
 mod output;
@@ -102,7 +104,10 @@ fn main() -> ExitCode {
         // The reader of stdout has gone (`| head`): end quietly, as other Unix tools do.
         Err(e) if e.chain().any(|c| c.is::<output::StdoutClosed>()) => ExitCode::SUCCESS,
         Err(e) => {
-            eprintln!("error: {}", evenergy::error::one_line(e.as_ref()));
+            output::note(format_args!(
+                "error: {}",
+                evenergy::error::one_line(e.as_ref())
+            ));
             ExitCode::FAILURE
         }
     }

@@ -1,6 +1,7 @@
 //! Output helpers shared by the commands: the one writer to stdout ([`write_out`] and the
 //! `out!` / `outln!` macros, which end the command quietly when the reader has gone),
-//! `--format table|json`, aligned text tables.
+//! `--format table|json`, aligned text tables, and [`note`] for warnings and errors on
+//! stderr.
 
 use clap::ValueEnum;
 use serde::Serialize;
@@ -35,6 +36,13 @@ pub fn write_out(args: std::fmt::Arguments<'_>) -> anyhow::Result<()> {
         .lock()
         .write_fmt(args)
         .map_err(stdout_error)
+}
+
+/// Write one line to stderr. A stderr that cannot be written (its reader has gone, a full
+/// disk) loses the line instead of panicking as `eprintln!` does: a warning must never end
+/// a command that worked, nor turn an error's exit status into a panic's.
+pub fn note(line: impl std::fmt::Display) {
+    let _ = writeln!(std::io::stderr().lock(), "{line}");
 }
 
 /// Flush stdout at the end of a command.

@@ -147,7 +147,7 @@ fn thread_pool(jobs: Option<usize>, runs: u64) -> anyhow::Result<rayon::ThreadPo
     let cores = std::thread::available_parallelism().map_or(1, usize::from);
     let w = worker_threads(jobs, runs, cores);
     if let Some(note) = &w.note {
-        eprintln!("{note}");
+        crate::output::note(note);
     }
     rayon::ThreadPoolBuilder::new()
         .num_threads(w.threads)

@@ -198,7 +198,7 @@ pub fn run(a: &CycleArgs) -> anyhow::Result<()> {
         None => steep_grade_warning(&format!("cycle {}", c.name()), c.steepest_grade()),
     };
     if let Some(w) = steepest {
-        eprintln!("{w}");
+        crate::output::note(w);
     }
     if let Some(p) = &a.trace {
         write_trace(p, &trace)?;

@@ -277,7 +277,7 @@ pub fn run(a: &RouteArgs) -> anyhow::Result<()> {
     let (run, limits) = run_route_limited(&Drive::new(&v), &r, &strategy, &options, a.limits)?;
     let what = format!("route {}", r.name());
     if let Some(w) = evenergy::bounds::steep_grade_warning(&what, r.steepest_grade()) {
-        eprintln!("{w}");
+        crate::output::note(w);
     }
     if let Some(p) = &a.csv {
         write_segments(p, &run.segments)?;

@@ -117,7 +117,7 @@ fn provisional_note(v: &evenergy::vehicle::Vehicle) -> anyhow::Result<()> {
 fn warn_steep(grade_deg: f64) {
     let grade = grade_deg.to_radians().tan();
     if let Some(w) = evenergy::bounds::steep_grade_warning("--grade-deg", grade) {
-        eprintln!("{w}");
+        crate::output::note(w);
     }
 }
 
