@@ -6,8 +6,11 @@ use crate::errors;
 use crate::objects::{cycle_arg, vehicle_arg};
 use crate::trace::TraceColumns;
 use evenergy::cycle::Cycle;
-use evenergy::route::{run_route, Charger, GpxOptions, Route, RouteError, RouteOptions, Strategy};
-use evenergy::sim::{optimum, simulate_cycle, speed_range, steady, CycleOptions, Drive, Trace};
+use evenergy::route::{Charger, GpxOptions, Route, RouteError, RouteOptions, Strategy};
+use evenergy::sim::{
+    optimum, run_route_limited, simulate_cycle, simulate_cycle_limited, speed_range, steady,
+    CycleOptions, Drive, Kernel, KernelChoice, Limits, Trace,
+};
 use evenergy::study::compare::{compare_cycle, compare_route_split, VEHICLE_STEPS};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyString};
@@ -24,9 +27,16 @@ fn value<T: serde::Serialize>(v: &T) -> PyResult<Value> {
     serde_json::to_value(v).map_err(|e| pyo3::exceptions::PyRuntimeError::new_err(e.to_string()))
 }
 
-/// `cycle --format json`, and the trace as numpy columns when asked.
+/// `limits` as `--limits` takes it (`flag` or `enforce`).
+fn limits_arg(limits: &str) -> PyResult<Limits> {
+    limits
+        .parse()
+        .map_err(|e: String| errors::argument(format!("limits: {e}")))
+}
+
+/// `cycle --format json [--limits L]`, and the trace as numpy columns when asked.
 #[pyfunction]
-#[pyo3(signature = (vehicle, cycle, trace=false, grade_pct=None, strict=false))]
+#[pyo3(signature = (vehicle, cycle, trace=false, grade_pct=None, strict=false, limits="flag"))]
 pub fn simulate_cycle_json<'py>(
     py: Python<'py>,
     vehicle: &Bound<'py, PyAny>,
@@ -34,20 +44,33 @@ pub fn simulate_cycle_json<'py>(
     trace: bool,
     grade_pct: Option<f64>,
     strict: bool,
+    limits: &str,
 ) -> PyResult<(String, Option<Bound<'py, PyDict>>)> {
+    let limits = limits_arg(limits)?;
     let v = vehicle_arg(py, vehicle)?;
     let c = cycle_arg(py, cycle)?;
     let opts = match grade_pct {
         Some(g) => CycleOptions::with_grade(g / 100.0).map_err(errors::sim)?,
         None => CycleOptions::default(),
     };
-    let (r, steps, choice) = py.detach(|| {
+    let (r, report, steps, choice) = py.detach(|| {
         let drive = Drive::from_arc(v.clone());
         let mut steps = Trace::default();
-        let choice =
-            evenergy::sim::kernel::choose(&drive, evenergy::sim::KernelRequest::Auto, trace);
-        let r = simulate_cycle(&drive, &c, opts, trace.then_some(&mut steps));
-        (r, trace.then(|| TraceColumns::new(steps)), choice)
+        let (r, report, choice) = if limits == Limits::Flag {
+            let choice =
+                evenergy::sim::kernel::choose(&drive, evenergy::sim::KernelRequest::Auto, trace);
+            let r = simulate_cycle(&drive, &c, opts, trace.then_some(&mut steps));
+            (r, None, choice)
+        } else {
+            // As the CLI: enforced limits run the general step, and say so.
+            let run = simulate_cycle_limited(&drive, &c, opts, limits, trace.then_some(&mut steps));
+            let choice = KernelChoice {
+                kernel: Kernel::General,
+                fallback: Some("--limits enforce".to_string()),
+            };
+            (run.result, Some(run.limits), choice)
+        };
+        (r, report, trace.then(|| TraceColumns::new(steps)), choice)
     });
     if strict && r.steps_outside_envelope > 0 {
         return Err(errors::argument(format!(
@@ -65,6 +88,9 @@ pub fn simulate_cycle_json<'py>(
     j["kernel"] = choice.kernel.as_str().into();
     if let Some(why) = &choice.fallback {
         j["kernel_fallback"] = why.as_str().into();
+    }
+    if let Some(report) = report {
+        j["limits"] = value(&report)?;
     }
     Ok((to_json(&j)?, trace))
 }
@@ -203,32 +229,39 @@ impl RouteOpts {
     }
 }
 
-/// `route --format json`, and the per-segment records (the rows of `route --csv`) as JSON.
-/// `strategy` `None`: the CLI's default for the route (`limits` when it has speed limits).
+/// `route --format json [--limits L]`, and the per-segment records (the rows of `route
+/// --csv`) as JSON. `strategy` `None`: the CLI's default for the route (`limits` when it has
+/// speed limits).
 #[pyfunction]
-#[pyo3(signature = (vehicle, route, strategy, options))]
+#[pyo3(signature = (vehicle, route, strategy, options, limits="flag"))]
 pub fn route_json(
     py: Python<'_>,
     vehicle: &Bound<'_, PyAny>,
     route: &str,
     strategy: Option<&str>,
     options: RouteOpts,
+    limits: &str,
 ) -> PyResult<(String, String)> {
+    let limits = limits_arg(limits)?;
     let strategy = strategy
         .map(Strategy::parse)
         .transpose()
         .map_err(errors::route)?;
     let opts = options.options().map_err(errors::route)?;
     let v = vehicle_arg(py, vehicle)?;
-    let (r, run) = py
+    let (r, run, report) = py
         .detach(|| {
             let r = options.route(route)?;
             let strategy = strategy.unwrap_or_else(|| Strategy::default_for(&r));
-            let run = run_route(&Drive::from_arc(v.clone()), &r, &strategy, &opts)?;
-            Ok((r, run))
+            let (run, report) =
+                run_route_limited(&Drive::from_arc(v.clone()), &r, &strategy, &opts, limits)?;
+            Ok((r, run, report))
         })
         .map_err(errors::route)?;
     let mut j = value(&run.result)?;
+    if limits == Limits::Enforce {
+        j["limits"] = value(&report)?;
+    }
     j["eco"] = value(&run.eco)?;
     j["smoothing"] = value(&r.smoothing())?;
     j["options"] = value(&opts)?;

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from pathlib import Path
 from typing import Any
 
 import pytest
@@ -248,3 +249,50 @@ def test_reproduce_equals_cli(cli: Any, tmp_path: Any) -> None:
     assert (tmp_path / "py" / "report.html").exists()
     names = sorted(p.name for p in (tmp_path / "py").iterdir())
     assert names == sorted(p.name for p in (tmp_path / "cli").iterdir())
+
+
+def small_motor_vehicle(tmp_path: Any, kw_per_motor: float) -> str:
+    """The iwm-aev with `kw_per_motor` of peak power per motor (a vehicle file in tmp_path)."""
+    root = Path(__file__).resolve().parents[3]
+    motors = root / "data" / "motors"
+    motor = (motors / "pd18-adjusted.toml").read_text()
+    motor = motor.replace("peak_power_kw = 64", f"peak_power_kw = {kw_per_motor}")
+    motor = motor.replace('map_csv = "', f'map_csv = "{motors.as_posix()}/')
+    (tmp_path / "small.toml").write_text(motor)
+    vehicle = (root / "data" / "vehicles" / "iwm-aev.toml").read_text()
+    vehicle = vehicle.replace('motor = "pd18-adjusted"', 'motor = "small.toml"')
+    path = tmp_path / "iwm-aev-20kw.toml"
+    path.write_text(vehicle)
+    return str(path)
+
+
+@pytest.mark.parametrize("limits", ["flag", "enforce"])
+def test_limits_on_a_cycle_equal_cli(cli: Any, tmp_path: Any, limits: str) -> None:
+    vehicle = small_motor_vehicle(tmp_path, 10.0)
+    want = cli.json("cycle", "--vehicle", vehicle, "--cycle", "us06", "--limits", limits)
+    got = ev.simulate_cycle(vehicle, "us06", limits=limits).to_dict()
+    same(got, want)
+    if limits == "enforce":
+        # 20 kW of motor power cannot follow US06: the vehicle falls behind, within 20 kW.
+        report = got["limits"]
+        assert report["trace_missed"] and report["max_speed_deficit_kmh"] > 10.0, report
+        assert report["max_motor_power_w"] <= 20_000.0 * (1 + 1e-9), report
+        assert got["kernel"] == "general"
+    else:
+        assert "limits" not in got and got["steps_outside_envelope"] > 0
+
+
+@pytest.mark.parametrize("limits", ["flag", "enforce"])
+def test_limits_on_a_route_equal_cli(cli: Any, tmp_path: Any, limits: str) -> None:
+    vehicle = small_motor_vehicle(tmp_path, 10.0)
+    want = cli.json("route", "--vehicle", vehicle, "--route", "la-rosamond", "--limits", limits)
+    got = ev.drive_route(vehicle, "la-rosamond", limits=limits).to_dict()
+    same(got, want)
+    assert ("limits" in got) == (limits == "enforce")
+
+
+def test_unknown_limits_is_an_argument_error() -> None:
+    with pytest.raises(ev.ArgumentError, match="limits: unknown limits `clip`"):
+        ev.simulate_cycle("iwm-aev", "udds", limits="clip")
+    with pytest.raises(ev.ArgumentError, match="limits"):
+        ev.drive_route("iwm-aev", "la-rosamond", limits="clip")

@@ -211,14 +211,19 @@ def simulate_cycle(
     trace: bool = False,
     grade_pct: Optional[float] = None,
     strict: bool = False,
+    limits: str = "flag",
 ) -> CycleResult:
-    """Drive a cycle (``evenergy cycle --vehicle V --cycle C [--grade-pct G] [--strict]``).
+    """Drive a cycle (``evenergy cycle --vehicle V --cycle C [--grade-pct G] [--strict]
+    [--limits L]``).
 
     ``vehicle`` and ``cycle`` are objects or built-in names or paths. ``grade_pct`` replaces
     the cycle's grade; ``strict`` raises :class:`ArgumentError` when an operating point lies
-    outside the motor envelope. The GIL is released while the model runs.
+    outside the motor envelope. ``limits``: ``"flag"`` follows the trace and counts the steps
+    outside the envelope; ``"enforce"`` caps motor torque, battery power and tyre force and
+    lets the vehicle fall behind the trace (the result's ``limits`` key reports by how
+    much). The GIL is released while the model runs.
     """
-    text, columns = _native.simulate_cycle_json(vehicle, cycle, trace, grade_pct, strict)
+    text, columns = _native.simulate_cycle_json(vehicle, cycle, trace, grade_pct, strict, limits)
     return CycleResult(json.loads(text), _trace(columns))
 
 
@@ -309,15 +314,17 @@ def drive_route(
     *,
     strategy: Optional[str] = None,
     options: Optional[RouteOptions] = None,
+    limits: str = "flag",
     **overrides: Any,
 ) -> RouteResult:
     """Drive a route (built-in name or ``.csv``/``.gpx`` path) with a speed strategy:
     ``constant:KMH``, ``limits``, ``paper``, ``eco:MINUTES`` or ``eco`` (``evenergy route``);
     ``None``, as the CLI: ``limits`` on a route with speed limits, else ``constant:80``. The
     route options are the fields of :class:`RouteOptions` (e.g. ``segment_m=250``,
-    ``chargers="chargers.csv"``, ``charge_to=0.9``, ``past_empty=True``)."""
+    ``chargers="chargers.csv"``, ``charge_to=0.9``, ``past_empty=True``). ``limits``:
+    ``"flag"`` or ``"enforce"``, as in :func:`simulate_cycle` (``route --limits``)."""
     opts = _route_options("drive_route", options, overrides)
-    text, segments = _native.route_json(vehicle, route, strategy, opts)
+    text, segments = _native.route_json(vehicle, route, strategy, opts, limits)
     return RouteResult(json.loads(text), json.loads(segments))
 
 

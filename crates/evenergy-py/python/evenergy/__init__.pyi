@@ -133,6 +133,7 @@ def simulate_cycle(
     trace: bool = False,
     grade_pct: Optional[float] = None,
     strict: bool = False,
+    limits: str = "flag",
 ) -> CycleResult: ...
 def steady(vehicle: VehicleLike, *, speed_kmh: float, grade_deg: float = 0.0) -> SteadyResult: ...
 def optimum(
@@ -177,6 +178,7 @@ def drive_route(
     *,
     strategy: Optional[str] = None,
     options: Optional[RouteOptions] = None,
+    limits: str = "flag",
     **overrides: Unpack[_RouteOptionArgs],
 ) -> RouteResult: ...
 def compare(

@@ -143,6 +143,7 @@ def simulate_cycle_json(
     trace: bool = False,
     grade_pct: Optional[float] = None,
     strict: bool = False,
+    limits: str = "flag",
 ) -> Tuple[str, Optional[Dict[str, npt.NDArray[Any]]]]: ...
 def steady_json(vehicle: Union[Vehicle, str], speed_kmh: float, grade_deg: float = 0.0) -> str: ...
 def optimum_json(
@@ -155,6 +156,7 @@ def route_json(
     route: str,
     strategy: Optional[str],
     options: Dict[str, Any],
+    limits: str = "flag",
 ) -> Tuple[str, str]: ...
 def compare_json(
     vehicles: Sequence[Union[Vehicle, str]],
