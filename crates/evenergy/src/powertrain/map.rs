@@ -27,17 +27,26 @@ pub struct EfficiencyMap {
     torque_index: AxisIndex,
 }
 
-/// Constant-time cell search on a strictly increasing axis: buckets no wider than the
-/// narrowest cell, each holding the index of the cell its left edge falls in, so a lookup is
-/// one division and at most one step. Falls back to binary search when an axis would need
-/// too many buckets.
+/// Constant-time cell search on a strictly increasing axis: buckets narrower than the
+/// narrowest cell, each holding the index of the cell its left edge falls in and that cell's
+/// upper edge, so a lookup is one product, one load and one comparison (a bucket holds at
+/// most one edge, checked when the index is built). Falls back to binary search when an axis
+/// would need too many buckets.
 #[derive(Debug, Clone, PartialEq)]
 struct AxisIndex {
     origin: f64,
     inv_width: f64,
-    first_cell: Vec<u32>,
+    buckets: Vec<Bucket>,
     /// `1 / (axis[i + 1] - axis[i])` for every cell.
     inv_cell: Vec<f64>,
+}
+
+/// One bucket of an [`AxisIndex`]: the cell its left edge falls in and the edge above which a
+/// point of the bucket is in the next cell (infinite when the cell is the last).
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Bucket {
+    next_edge: f64,
+    cell: u32,
 }
 
 impl AxisIndex {
@@ -51,27 +60,44 @@ impl AxisIndex {
             .map(|w| w[1] - w[0])
             .fold(f64::INFINITY, f64::min);
         let inv_cell = axis.windows(2).map(|w| 1.0 / (w[1] - w[0])).collect();
+        let binary = |inv_cell| Self {
+            origin: lo,
+            inv_width: 0.0,
+            buckets: Vec::new(),
+            inv_cell,
+        };
         let buckets = ((hi - lo) / min_cell).ceil();
         if !(buckets.is_finite() && buckets <= Self::MAX_BUCKETS) {
-            return Self {
-                origin: lo,
-                inv_width: 0.0,
-                first_cell: Vec::new(),
-                inv_cell,
-            };
+            return binary(inv_cell);
         }
         let nb = buckets as usize + 1;
         let inv_width = nb as f64 / (hi - lo);
-        let first_cell = (0..nb)
-            .map(|b| {
-                let left = lo + b as f64 / inv_width;
-                (axis.partition_point(|&a| a <= left).saturating_sub(1)).min(n - 2) as u32
-            })
-            .collect();
+        // Room left for rounding between a bucket's right end and the edge after next.
+        let slack = 1e-9 * (hi - lo);
+        let mut table = Vec::with_capacity(nb);
+        for b in 0..nb {
+            let left = lo + b as f64 / inv_width;
+            let right = lo + (b + 1) as f64 / inv_width;
+            let cell = (axis.partition_point(|&a| a <= left).saturating_sub(1)).min(n - 2);
+            if cell + 2 < n && axis[cell + 2] <= right + slack {
+                // Two edges in one bucket (cannot happen with buckets narrower than every
+                // cell, short of rounding): search instead of stepping more than once.
+                return binary(inv_cell);
+            }
+            let next_edge = if cell + 2 < n {
+                axis[cell + 1]
+            } else {
+                f64::INFINITY
+            };
+            table.push(Bucket {
+                next_edge,
+                cell: cell as u32,
+            });
+        }
         Self {
             origin: lo,
             inv_width,
-            first_cell,
+            buckets: table,
             inv_cell,
         }
     }
@@ -135,23 +161,21 @@ fn locate(axis: &[f64], index: &AxisIndex, x: f64) -> (usize, f64) {
     if x >= axis[n - 1] {
         return (n - 2, 1.0);
     }
-    let mut i = if n == 2 {
+    let i = if n == 2 {
         // A single cell: nothing to search.
         0
-    } else if index.first_cell.is_empty() {
+    } else if index.buckets.is_empty() {
         // First index with axis[i] > x, minus one: the cell's lower corner.
-        axis.partition_point(|&a| a <= x) - 1
+        (axis.partition_point(|&a| a <= x) - 1).min(n - 2)
     } else {
         // `x` is inside the axis, so the bucket is in [0, buckets] (at most MAX_BUCKETS):
         // a conversion to `u32` is exact and, unlike one to `usize`, a single instruction's
         // work on x86-64 without AVX-512.
         let b = ((x - index.origin) * index.inv_width) as u32 as usize;
-        index.first_cell[b.min(index.first_cell.len() - 1)] as usize
+        let k = index.buckets[b.min(index.buckets.len() - 1)];
+        // At most one edge lies in a bucket (`AxisIndex::new`): past it, the next cell.
+        k.cell as usize + usize::from(k.next_edge <= x)
     };
-    while i + 2 < n && axis[i + 1] <= x {
-        i += 1;
-    }
-    let i = i.min(n - 2);
     (i, (x - axis[i]) * index.inv_cell[i])
 }
 
@@ -641,6 +665,25 @@ mod tests {
         assert!(err.starts_with("h.csv: hole in the grid"), "{err}");
     }
 
+    #[test]
+    fn shipped_maps_search_their_axes_by_bucket() {
+        for name in crate::vehicle::builtin_vehicles() {
+            let v = crate::vehicle::load_vehicle(name).unwrap();
+            let m = &v.powertrain.motor;
+            for map in [m.motoring(), m.generating()] {
+                for (what, axis, index) in [
+                    ("speed", map.speed_axis_rpm(), &map.speed_index),
+                    ("torque", map.torque_axis_nm(), &map.torque_index),
+                ] {
+                    assert!(
+                        axis.len() == 2 || !index.buckets.is_empty(),
+                        "{name}: {what} axis falls back to binary search"
+                    );
+                }
+            }
+        }
+    }
+
     proptest::proptest! {
         #[test]
         fn bucket_search_finds_the_same_cell_as_binary_search(
@@ -655,7 +698,7 @@ mod tests {
             let x = frac * axis[axis.len() - 1];
             let fast = locate(&axis, &AxisIndex::new(&axis), x);
             let mut linear = AxisIndex::new(&axis);
-            linear.first_cell.clear();
+            linear.buckets.clear();
             let slow = locate(&axis, &linear, x);
             proptest::prop_assert_eq!(fast.0, slow.0);
             proptest::prop_assert!((fast.1 - slow.1).abs() < 1e-12);
