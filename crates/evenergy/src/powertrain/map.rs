@@ -23,6 +23,9 @@ pub struct EfficiencyMap {
     torque_nm: Vec<f64>,
     /// Row-major: `efficiency[it * speed_rpm.len() + is]`.
     efficiency: Vec<f64>,
+    /// The four corners of each cell, `[e(it, is), e(it, is + 1), e(it + 1, is), e(it + 1,
+    /// is + 1)]` at `cells[it * (speed_rpm.len() - 1) + is]`: a lookup reads one place.
+    cells: Vec<[f64; 4]>,
     speed_index: AxisIndex,
     torque_index: AxisIndex,
 }
@@ -101,6 +104,17 @@ impl AxisIndex {
             inv_cell,
         }
     }
+}
+
+/// The corners of every cell of a row-major grid of `ns` speeds ([`EfficiencyMap::cells`]).
+fn cells_of(efficiency: &[f64], ns: usize) -> Vec<[f64; 4]> {
+    let rows: Vec<&[f64]> = efficiency.chunks_exact(ns).collect();
+    rows.windows(2)
+        .flat_map(|r| {
+            let (lo, hi) = (r[0], r[1]);
+            (0..ns - 1).map(move |is| [lo[is], lo[is + 1], hi[is], hi[is + 1]])
+        })
+        .collect()
 }
 
 fn map_err(source_name: &str, line: usize, reason: impl Into<String>) -> LoadError {
@@ -248,6 +262,7 @@ impl EfficiencyMap {
             }
         }
         Ok(Self {
+            cells: cells_of(&efficiency, speed_rpm.len()),
             speed_index: AxisIndex::new(&speed_rpm),
             torque_index: AxisIndex::new(&torque_nm),
             speed_rpm,
@@ -286,6 +301,7 @@ impl EfficiencyMap {
             speed_rpm: axis(),
             torque_nm: axis(),
             efficiency: vec![e; 4],
+            cells: vec![[e; 4]],
         }
     }
 
@@ -312,11 +328,7 @@ impl EfficiencyMap {
         let ns = self.speed_rpm.len();
         let (is, fs) = locate(&self.speed_rpm, &self.speed_index, speed_rpm.abs());
         let (it, ft) = locate(&self.torque_nm, &self.torque_index, torque_nm.abs());
-        let e = &self.efficiency;
-        let e00 = e[it * ns + is];
-        let e01 = e[it * ns + is + 1];
-        let e10 = e[(it + 1) * ns + is];
-        let e11 = e[(it + 1) * ns + is + 1];
+        let [e00, e01, e10, e11] = self.cells[it * (ns - 1) + is];
         let lo = e00 + (e01 - e00) * fs;
         let hi = e10 + (e11 - e10) * fs;
         lo + (hi - lo) * ft
@@ -336,11 +348,7 @@ impl EfficiencyMap {
     pub(crate) fn efficiency_in_speed_cell(&self, is: usize, fs: f64, torque_nm: f64) -> f64 {
         let ns = self.speed_rpm.len();
         let (it, ft) = locate(&self.torque_nm, &self.torque_index, torque_nm.abs());
-        let e = &self.efficiency;
-        let e00 = e[it * ns + is];
-        let e01 = e[it * ns + is + 1];
-        let e10 = e[(it + 1) * ns + is];
-        let e11 = e[(it + 1) * ns + is + 1];
+        let [e00, e01, e10, e11] = self.cells[it * (ns - 1) + is];
         let lo = e00 + (e01 - e00) * fs;
         let hi = e10 + (e11 - e10) * fs;
         lo + (hi - lo) * ft
