@@ -8,7 +8,10 @@
 //! 1e-9 W). A step looks the nearest grid point up and uses its share: a table read and the
 //! two axles' evaluations, no search. Between grid points the tabulated share can draw a
 //! little more than the equal split would at that step; over every built-in cycle `optimal`
-//! uses less energy than `equal` (`tests/axles.rs`).
+//! uses less energy than `equal` (`tests/axles.rs`). The auxiliaries, the same at every
+//! share, are left out of the comparison, and the table is kept by both axles' constants
+//! (`Drive::axle_constants`): drives that differ only in what sets the demand (mass, road
+//! load, auxiliaries), as a batch's runs do, tabulate once.
 //!
 //! The auxiliaries are charged once (on the front axle); both axles' motors spin. The
 //! reported motor speed, torque and efficiency are the front axle's; the envelope check is
@@ -16,11 +19,11 @@
 //! share separately (a simplification: the sum may exceed the limit by up to the share of
 //! the second axle).
 
-use super::step::{Drive, OperatingState, BALANCE_TOL_N};
+use super::step::{AxleConstants, Drive, OperatingState, BALANCE_TOL_N};
 use crate::powertrain::{Allocation, Axle, OperatingPoint};
 use crate::road_load::Forces;
 use crate::vehicle::Vehicle;
-use std::sync::Arc;
+use std::sync::{Arc, Mutex};
 
 /// Front shares tried when building the `optimal` table.
 const SHARES: usize = 21;
@@ -29,6 +32,25 @@ const FORCE_POINTS: usize = 129;
 /// Speed step of the `optimal` table, m/s.
 const SPEED_STEP_MPS: f64 = 1.0;
 
+/// `optimal` tables kept for reuse; the oldest is dropped beyond this many.
+const TABLE_CACHE_ENTRIES: usize = 8;
+
+/// An `optimal` table and its grid.
+#[derive(Debug)]
+struct Table {
+    /// Front share per (speed index, force index), row-major by speed.
+    shares: Arc<[f32]>,
+    speeds: usize,
+    max_force_n: f64,
+    points_per_n: f64,
+}
+
+/// What an `optimal` table depends on: the front and rear axles' constants.
+type TableKey = (AxleConstants, AxleConstants);
+
+/// The `optimal` tables built so far, by their keys (shared by every thread).
+static TABLES: Mutex<Vec<(TableKey, Arc<Table>)>> = Mutex::new(Vec::new());
+
 /// The two axles of a vehicle and their allocation.
 #[derive(Debug, Clone)]
 pub struct TwoAxles {
@@ -36,7 +58,7 @@ pub struct TwoAxles {
     rear: Drive,
     allocation: Allocation,
     /// `optimal`: front share per (speed index, force index), row-major by speed.
-    table: Vec<f32>,
+    table: Arc<[f32]>,
     max_force_n: f64,
     /// Force points per N (`(FORCE_POINTS / 2) / max_force_n`): a product per step, not a
     /// quotient.
@@ -72,7 +94,7 @@ impl TwoAxles {
             front,
             rear: rear_d,
             allocation: vehicle.powertrain.allocation,
-            table: Vec::new(),
+            table: Arc::from(Vec::new()),
             max_force_n: 0.0,
             points_per_n: 0.0,
             speeds: 0,
@@ -97,33 +119,68 @@ impl TwoAxles {
         p.total_peak_torque_nm() * p.layout.gear_ratio() / v.wheel_radius_m
     }
 
+    /// The `optimal` table of these axles: from [`TABLES`] when axles with the same
+    /// constants built it before (a batch that varies mass, road load or auxiliaries builds
+    /// it once), else tabulated here and kept.
     fn build_table(&mut self) {
+        let key = (self.front.axle_constants(), self.rear.axle_constants());
+        let cache = TABLES
+            .lock()
+            .unwrap_or_else(|poisoned| poisoned.into_inner());
+        if let Some((_, t)) = cache.iter().find(|(k, _)| *k == key) {
+            (self.speeds, self.max_force_n, self.points_per_n) =
+                (t.speeds, t.max_force_n, t.points_per_n);
+            self.table = Arc::clone(&t.shares);
+            return;
+        }
+        drop(cache);
+        let t = Arc::new(self.tabulate());
+        (self.speeds, self.max_force_n, self.points_per_n) =
+            (t.speeds, t.max_force_n, t.points_per_n);
+        self.table = Arc::clone(&t.shares);
+        let mut cache = TABLES
+            .lock()
+            .unwrap_or_else(|poisoned| poisoned.into_inner());
+        if cache.len() >= TABLE_CACHE_ENTRIES {
+            cache.remove(0);
+        }
+        cache.push((key, t));
+    }
+
+    /// Tabulate the share that draws the least battery power at each grid point. The
+    /// auxiliaries are left out of the comparison: they are the same at every share.
+    fn tabulate(&self) -> Table {
         let top_mps = [&self.front, &self.rear]
             .iter()
             .map(|d| d.speed_at_motor_rpm(d.vehicle().powertrain.motor.envelope.max_speed_rpm))
             .fold(f64::INFINITY, f64::min);
-        self.speeds = (top_mps / SPEED_STEP_MPS).ceil().max(1.0) as usize + 1;
-        self.max_force_n = Self::peak_force_n(&self.front) + Self::peak_force_n(&self.rear);
+        let speeds = (top_mps / SPEED_STEP_MPS).ceil().max(1.0) as usize + 1;
+        let max_force_n = Self::peak_force_n(&self.front) + Self::peak_force_n(&self.rear);
         let half = (FORCE_POINTS / 2) as f64;
-        self.points_per_n = half / self.max_force_n;
-        let mut table = Vec::with_capacity(self.speeds * FORCE_POINTS);
-        for i in 0..self.speeds {
+        let drawn_w = |s: OperatingState| s.traction_power_w - s.regen_power_w;
+        let mut shares = Vec::with_capacity(speeds * FORCE_POINTS);
+        for i in 0..speeds {
             let v = (i as f64 * SPEED_STEP_MPS).max(0.1);
             for j in 0..FORCE_POINTS {
-                let f = self.max_force_n * (j as f64 - half) / half;
-                let equal = self.split(Forces::default(), f, v, 0.5).battery_power_w();
+                let f = max_force_n * (j as f64 - half) / half;
+                let equal = drawn_w(self.split(Forces::default(), f, v, 0.5));
                 let mut best = (equal, 0.5);
                 for k in 0..SHARES {
                     let share = k as f64 / (SHARES - 1) as f64;
-                    let p = self.split(Forces::default(), f, v, share).battery_power_w();
+                    let p = drawn_w(self.split(Forces::default(), f, v, share));
                     if p < best.0 - 1e-9 {
                         best = (p, share);
                     }
                 }
-                table.push(best.1 as f32);
+                shares.push(best.1 as f32);
             }
         }
-        self.table = table;
+        Table {
+            shares: Arc::from(shares),
+            speeds,
+            max_force_n,
+            points_per_n: half / max_force_n,
+        }
     }
 
     /// The tabulated front share at speed `v` and demand `f`.
@@ -251,4 +308,46 @@ pub fn allocation_along_cycle(
         out.front_share.push(share);
     }
     Some(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::vehicle::load_vehicle;
+
+    fn axles(v: &Vehicle) -> TwoAxles {
+        Drive::new(v).two_axles().expect("two driven axles").clone()
+    }
+
+    /// A vehicle that differs only in what sets the demand (mass, road load, auxiliaries)
+    /// reuses the table; one whose axles meet a demand differently builds its own; and a
+    /// reused table is the one tabulating would give.
+    #[test]
+    fn optimal_tables_are_shared_by_axles_with_the_same_constants() {
+        let base = load_vehicle("iwm-aev-4wd").unwrap();
+        let a = axles(&base);
+        let mut heavier = base.clone();
+        heavier.set_param("mass.cargo_mass_kg", 280.0).unwrap();
+        heavier
+            .set_param("road_load.rolling_coefficient", 0.013)
+            .unwrap();
+        heavier.set_param("auxiliary.power_w", 900.0).unwrap();
+        let b = axles(&heavier);
+        assert!(Arc::ptr_eq(&a.table, &b.table), "same axles, new table");
+        let fresh = b.tabulate();
+        assert_eq!(&*fresh.shares, &*b.table);
+        assert_eq!(
+            (
+                fresh.speeds,
+                fresh.max_force_n.to_bits(),
+                fresh.points_per_n.to_bits()
+            ),
+            (b.speeds, b.max_force_n.to_bits(), b.points_per_n.to_bits())
+        );
+        let mut geared = base.clone();
+        geared.set_param("wheels.rolling_radius_m", 0.33).unwrap();
+        let c = axles(&geared);
+        assert!(!Arc::ptr_eq(&a.table, &c.table), "other wheels, same table");
+        assert_eq!(&*c.tabulate().shares, &*c.table);
+    }
 }

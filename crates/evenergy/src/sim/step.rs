@@ -47,7 +47,7 @@
 use crate::powertrain::{Motor, OperatingPoint, RPM_TO_RAD_S};
 use crate::road_load::{Forces, RoadLoad};
 use crate::vehicle::Vehicle;
-use std::sync::Arc;
+use std::sync::{Arc, Weak};
 
 /// Which way power flows at the wheels (the states of the paper's Figure 2).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
@@ -163,6 +163,24 @@ pub struct Drive {
     fallback: Option<&'static str>,
 }
 
+/// A drive's axle-step constants ([`Drive::axle_constants`]). The motor is compared by
+/// pointer: a motor that changes is a new `Arc`, and the weak reference keeps the old one's
+/// allocation (not its maps) so that no new motor can take its address.
+#[derive(Debug, Clone)]
+pub(crate) struct AxleConstants {
+    motor: Weak<Motor>,
+    bits: [u64; 14],
+    flags: [bool; 3],
+}
+
+impl PartialEq for AxleConstants {
+    fn eq(&self, other: &Self) -> bool {
+        Weak::ptr_eq(&self.motor, &other.motor)
+            && self.bits == other.bits
+            && self.flags == other.flags
+    }
+}
+
 /// Forces smaller than this (N) count as balanced.
 pub(crate) const BALANCE_TOL_N: f64 = 1e-9;
 
@@ -247,6 +265,34 @@ impl Drive {
     /// charge power limit.
     pub fn kernel_fallback(&self) -> Option<&'static str> {
         self.fallback
+    }
+
+    /// Everything [`axle_step`](Self::axle_step) reads besides the demanded force and speed
+    /// and the auxiliary load: what decides how this axle meets a demand (the road load and
+    /// the mass decide the demand, not how it is met). Two drives with equal constants give
+    /// the same axle steps.
+    pub(crate) fn axle_constants(&self) -> AxleConstants {
+        AxleConstants {
+            motor: Arc::downgrade(&self.motor),
+            bits: [
+                self.radius_m,
+                self.gear,
+                self.rpm_per_mps,
+                self.motoring_torque_per_n,
+                self.braking_torque_per_n,
+                self.eta_t,
+                self.inv_eta_t,
+                self.eta_out,
+                self.eta_in,
+                self.eta_i,
+                self.recovery,
+                self.regen_min_mps,
+                self.regen_max_w,
+                self.motor_count,
+            ]
+            .map(f64::to_bits),
+            flags: [self.spin, self.clutch, self.enforce_limits],
+        }
     }
 
     /// The axle's motor, shared.
