@@ -571,45 +571,26 @@ fn output_files_of_other_commands_leave_no_temporary_files() {
 /// command that worked, and an error keeps its exit status (a panic exits with 101).
 #[test]
 fn a_stderr_whose_reader_has_gone_loses_the_line_not_the_exit_status() {
-    let run = |args: &[&str]| {
+    let rows = temp_dir("stderr-gone").join("rows.csv");
+    let run = |args: &str| {
         let (reader, writer) = std::io::pipe().unwrap();
         drop(reader);
         bin()
-            .args(args)
+            .args(args.split(' '))
             .stdout(Stdio::null())
             .stderr(writer)
             .status()
             .unwrap()
     };
     // A grade steeper than any public road: computed, with a warning on stderr.
-    let warned = run(&[
-        "steady",
-        "--vehicle",
-        "iwm-aev",
-        "--speed-kmh",
-        "20",
-        "--grade-deg",
-        "20",
-    ]);
+    let warned = run("steady --vehicle iwm-aev --speed-kmh 20 --grade-deg 20");
     assert_eq!(warned.code(), Some(0), "{warned:?}");
-    let failed = run(&[
-        "cycle",
-        "--vehicle",
-        "no-such-vehicle.toml",
-        "--cycle",
-        "udds",
-    ]);
+    let failed = run("cycle --vehicle no-such-vehicle.toml --cycle udds");
     assert_eq!(failed.code(), Some(1), "{failed:?}");
-    let noted = run(&[
-        "batch",
-        "--plan",
-        "udds-million",
-        "--runs",
-        "0..10",
-        "--jobs",
-        "100000",
-        "--out",
-        &temp_dir("stderr-gone").join("rows.csv").to_string_lossy(),
-    ]);
+    // More jobs than runs: a note on stderr.
+    let noted = run(&format!(
+        "batch --plan udds-million --runs 0..10 --jobs 100000 --out {}",
+        rows.display()
+    ));
     assert_eq!(noted.code(), Some(0), "{noted:?}");
 }

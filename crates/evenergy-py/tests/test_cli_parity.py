@@ -267,28 +267,26 @@ def small_motor_vehicle(tmp_path: Any, kw_per_motor: float) -> str:
 
 
 @pytest.mark.parametrize("limits", ["flag", "enforce"])
-def test_limits_on_a_cycle_equal_cli(cli: Any, tmp_path: Any, limits: str) -> None:
+@pytest.mark.parametrize("command", ["cycle", "route"])
+def test_limits_equal_cli(cli: Any, tmp_path: Any, command: str, limits: str) -> None:
     vehicle = small_motor_vehicle(tmp_path, 10.0)
-    want = cli.json("cycle", "--vehicle", vehicle, "--cycle", "us06", "--limits", limits)
-    got = ev.simulate_cycle(vehicle, "us06", limits=limits).to_dict()
+    if command == "cycle":
+        want = cli.json("cycle", "--vehicle", vehicle, "--cycle", "us06", "--limits", limits)
+        got = ev.simulate_cycle(vehicle, "us06", limits=limits).to_dict()
+    else:
+        route = ("--route", "la-rosamond", "--limits", limits)
+        want = cli.json("route", "--vehicle", vehicle, *route)
+        got = ev.drive_route(vehicle, "la-rosamond", limits=limits).to_dict()
     same(got, want)
-    if limits == "enforce":
+    assert ("limits" in got) == (limits == "enforce")
+    if command == "cycle" and limits == "enforce":
         # 20 kW of motor power cannot follow US06: the vehicle falls behind, within 20 kW.
         report = got["limits"]
         assert report["trace_missed"] and report["max_speed_deficit_kmh"] > 10.0, report
         assert report["max_motor_power_w"] <= 20_000.0 * (1 + 1e-9), report
         assert got["kernel"] == "general"
-    else:
-        assert "limits" not in got and got["steps_outside_envelope"] > 0
-
-
-@pytest.mark.parametrize("limits", ["flag", "enforce"])
-def test_limits_on_a_route_equal_cli(cli: Any, tmp_path: Any, limits: str) -> None:
-    vehicle = small_motor_vehicle(tmp_path, 10.0)
-    want = cli.json("route", "--vehicle", vehicle, "--route", "la-rosamond", "--limits", limits)
-    got = ev.drive_route(vehicle, "la-rosamond", limits=limits).to_dict()
-    same(got, want)
-    assert ("limits" in got) == (limits == "enforce")
+    elif command == "cycle":
+        assert got["steps_outside_envelope"] > 0
 
 
 def test_unknown_limits_is_an_argument_error() -> None:
