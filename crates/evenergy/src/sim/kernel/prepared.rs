@@ -472,21 +472,26 @@ fn run_two_axles(ax: &TwoAxles, p: &PreparedCycle, road: &RoadLoad, sums: &mut S
             *fi = force_n(road, s);
             *sh = ax.share_at(*fi, s.v);
         }
-        for (i, e) in eff[..n].iter_mut().enumerate() {
-            let (x, v, sh) = (f[i], steps[i].v, share[i]);
-            let (a, b) = (&at_f[i], &at_r[i]);
-            e[0] = fa.efficiency(fm, a, x * sh, v);
+        // Each step's force, share, speed, the axles' columns (zipped: no index to check).
+        let per_step = || {
+            f[..n]
+                .iter()
+                .zip(&share[..n])
+                .zip(steps)
+                .zip(at_f.iter().zip(at_r))
+                .map(|(((&x, &sh), s), (a, b))| (x, sh, s, a, b))
+        };
+        for (e, (x, sh, s, a, b)) in eff[..n].iter_mut().zip(per_step()) {
+            e[0] = fa.efficiency(fm, a, x * sh, s.v);
             // Alike axles at an even split (the rear's share is the front's to the bit).
             let twin = alike && (1.0 - sh).to_bits() == sh.to_bits();
             e[1] = if twin {
                 e[0]
             } else {
-                ra.efficiency(rm, b, x * (1.0 - sh), v)
+                ra.efficiency(rm, b, x * (1.0 - sh), s.v)
             };
         }
-        for i in 0..n {
-            let (x, s, sh, e) = (f[i], &steps[i], share[i], &eff[i]);
-            let (a, b) = (&at_f[i], &at_r[i]);
+        for (e, (x, sh, s, a, b)) in eff[..n].iter().zip(per_step()) {
             let twin = alike && (1.0 - sh).to_bits() == sh.to_bits();
             let front = fa.step_at(a, plf, x * sh, s.v, e[0]);
             let lean = if twin {
