@@ -36,13 +36,30 @@ const SPEED_STEP_MPS: f64 = 1.0;
 const TABLE_CACHE_ENTRIES: usize = 8;
 
 /// An `optimal` table and its grid.
-#[derive(Debug)]
+#[derive(Debug, PartialEq)]
 struct Table {
     /// Front share per (speed index, force index), row-major by speed.
-    shares: Arc<[f32]>,
+    shares: Vec<f32>,
+    /// Speed points (1 m/s apart from 0).
     speeds: usize,
-    max_force_n: f64,
+    /// Force points per N (`(FORCE_POINTS / 2) / max_force_n`): a product per step, not a
+    /// quotient.
     points_per_n: f64,
+}
+
+impl Table {
+    /// The tabulated front share at speed `v` and demand `f`.
+    #[inline(always)]
+    fn share(&self, f: f64, v: f64) -> f64 {
+        let half = (FORCE_POINTS / 2) as f64;
+        // Nearest grid point: `x + 0.5` truncated (the cast saturates below zero), which is
+        // `round` for these non-negative and clamped values without a call into libm on
+        // processors without SSE4.1's rounding instruction.
+        // (`as u32` saturates as `as usize` does, and converts in fewer instructions.)
+        let i = ((v / SPEED_STEP_MPS + 0.5) as u32 as usize).min(self.speeds - 1);
+        let j = ((f * self.points_per_n + half + 0.5) as u32 as usize).min(FORCE_POINTS - 1);
+        f64::from(self.shares[i * FORCE_POINTS + j])
+    }
 }
 
 /// What an `optimal` table depends on: the front and rear axles' constants.
@@ -57,13 +74,9 @@ pub struct TwoAxles {
     front: Drive,
     rear: Drive,
     allocation: Allocation,
-    /// `optimal`: front share per (speed index, force index), row-major by speed.
-    table: Arc<[f32]>,
-    max_force_n: f64,
-    /// Force points per N (`(FORCE_POINTS / 2) / max_force_n`): a product per step, not a
-    /// quotient.
-    points_per_n: f64,
-    speeds: usize,
+    /// `optimal`: the allocation table (shared with every drive whose axles have the same
+    /// constants).
+    table: Option<Arc<Table>>,
 }
 
 impl TwoAxles {
@@ -94,13 +107,10 @@ impl TwoAxles {
             front,
             rear: rear_d,
             allocation: vehicle.powertrain.allocation,
-            table: Arc::from(Vec::new()),
-            max_force_n: 0.0,
-            points_per_n: 0.0,
-            speeds: 0,
+            table: None,
         };
         if ax.allocation == Allocation::Optimal {
-            ax.build_table();
+            ax.table = Some(ax.cached_table());
         }
         ax
     }
@@ -122,29 +132,33 @@ impl TwoAxles {
     /// The `optimal` table of these axles: from [`TABLES`] when axles with the same
     /// constants built it before (a batch that varies mass, road load or auxiliaries builds
     /// it once), else tabulated here and kept.
-    fn build_table(&mut self) {
+    fn cached_table(&self) -> Arc<Table> {
         let key = (self.front.axle_constants(), self.rear.axle_constants());
-        let cache = TABLES
-            .lock()
-            .unwrap_or_else(|poisoned| poisoned.into_inner());
-        if let Some((_, t)) = cache.iter().find(|(k, _)| *k == key) {
-            (self.speeds, self.max_force_n, self.points_per_n) =
-                (t.speeds, t.max_force_n, t.points_per_n);
-            self.table = Arc::clone(&t.shares);
-            return;
+        let find = |cache: &[(TableKey, Arc<Table>)]| {
+            cache
+                .iter()
+                .find(|(k, _)| *k == key)
+                .map(|(_, t)| Arc::clone(t))
+        };
+        let lock = || {
+            TABLES
+                .lock()
+                .unwrap_or_else(|poisoned| poisoned.into_inner())
+        };
+        if let Some(t) = find(&lock()) {
+            return t;
         }
-        drop(cache);
+        // Tabulated without the lock; another thread may have kept the same table meanwhile.
         let t = Arc::new(self.tabulate());
-        (self.speeds, self.max_force_n, self.points_per_n) =
-            (t.speeds, t.max_force_n, t.points_per_n);
-        self.table = Arc::clone(&t.shares);
-        let mut cache = TABLES
-            .lock()
-            .unwrap_or_else(|poisoned| poisoned.into_inner());
+        let mut cache = lock();
+        if let Some(kept) = find(&cache) {
+            return kept;
+        }
         if cache.len() >= TABLE_CACHE_ENTRIES {
             cache.remove(0);
         }
-        cache.push((key, t));
+        cache.push((key, Arc::clone(&t)));
+        t
     }
 
     /// Tabulate the share that draws the least battery power at each grid point. The
@@ -176,24 +190,10 @@ impl TwoAxles {
             }
         }
         Table {
-            shares: Arc::from(shares),
+            shares,
             speeds,
-            max_force_n,
             points_per_n: half / max_force_n,
         }
-    }
-
-    /// The tabulated front share at speed `v` and demand `f`.
-    #[inline(always)]
-    fn table_share(&self, f: f64, v: f64) -> f64 {
-        let half = (FORCE_POINTS / 2) as f64;
-        // Nearest grid point: `x + 0.5` truncated (the cast saturates below zero), which is
-        // `round` for these non-negative and clamped values without a call into libm on
-        // processors without SSE4.1's rounding instruction.
-        // (`as u32` saturates as `as usize` does, and converts in fewer instructions.)
-        let i = ((v / SPEED_STEP_MPS + 0.5) as u32 as usize).min(self.speeds - 1);
-        let j = ((f * self.points_per_n + half + 0.5) as u32 as usize).min(FORCE_POINTS - 1);
-        f64::from(self.table[i * FORCE_POINTS + j])
     }
 
     /// Both axles at front share `share` of wheel force `f`.
@@ -225,10 +225,10 @@ impl TwoAxles {
     /// point (a lookup, no evaluation).
     #[inline(always)]
     pub(crate) fn share_at(&self, f: f64, v: f64) -> f64 {
-        match self.allocation {
-            Allocation::Equal => 0.5,
-            Allocation::Fixed(x) => x,
-            Allocation::Optimal => self.table_share(f, v),
+        match (self.allocation, &self.table) {
+            (Allocation::Fixed(x), _) => x,
+            (Allocation::Optimal, Some(t)) => t.share(f, v),
+            _ => 0.5,
         }
     }
 }
@@ -333,21 +333,16 @@ mod tests {
             .unwrap();
         heavier.set_param("auxiliary.power_w", 900.0).unwrap();
         let b = axles(&heavier);
-        assert!(Arc::ptr_eq(&a.table, &b.table), "same axles, new table");
-        let fresh = b.tabulate();
-        assert_eq!(&*fresh.shares, &*b.table);
-        assert_eq!(
-            (
-                fresh.speeds,
-                fresh.max_force_n.to_bits(),
-                fresh.points_per_n.to_bits()
-            ),
-            (b.speeds, b.max_force_n.to_bits(), b.points_per_n.to_bits())
-        );
+        let table = |x: &TwoAxles| Arc::clone(x.table.as_ref().expect("an optimal table"));
+        assert!(Arc::ptr_eq(&table(&a), &table(&b)), "same axles, new table");
+        assert_eq!(b.tabulate(), *table(&b));
         let mut geared = base.clone();
         geared.set_param("wheels.rolling_radius_m", 0.33).unwrap();
         let c = axles(&geared);
-        assert!(!Arc::ptr_eq(&a.table, &c.table), "other wheels, same table");
-        assert_eq!(&*c.tabulate().shares, &*c.table);
+        assert!(
+            !Arc::ptr_eq(&table(&a), &table(&c)),
+            "other wheels, same table"
+        );
+        assert_eq!(c.tabulate(), *table(&c));
     }
 }
