@@ -8,8 +8,8 @@ use crate::trace::TraceColumns;
 use evenergy::cycle::Cycle;
 use evenergy::route::{Charger, GpxOptions, Route, RouteError, RouteOptions, Strategy};
 use evenergy::sim::{
-    optimum, run_route_limited, simulate_cycle, simulate_cycle_limited, speed_range, steady,
-    CycleOptions, Drive, Kernel, KernelChoice, Limits, Trace,
+    optimum, run_route_limited, simulate_cycle_checked, speed_range, steady, CycleOptions, Drive,
+    KernelRequest, Limits, Trace,
 };
 use evenergy::study::compare::{compare_cycle, compare_route_split, VEHICLE_STEPS};
 use pyo3::prelude::*;
@@ -56,20 +56,14 @@ pub fn simulate_cycle_json<'py>(
     let (r, report, steps, choice) = py.detach(|| {
         let drive = Drive::from_arc(v.clone());
         let mut steps = Trace::default();
-        let (r, report, choice) = if limits == Limits::Flag {
-            let choice =
-                evenergy::sim::kernel::choose(&drive, evenergy::sim::KernelRequest::Auto, trace);
-            let r = simulate_cycle(&drive, &c, opts, trace.then_some(&mut steps));
-            (r, None, choice)
-        } else {
-            // As the CLI: enforced limits run the general step, and say so.
-            let run = simulate_cycle_limited(&drive, &c, opts, limits, trace.then_some(&mut steps));
-            let choice = KernelChoice {
-                kernel: Kernel::General,
-                fallback: Some("--limits enforce".to_string()),
-            };
-            (run.result, Some(run.limits), choice)
-        };
+        let (r, report, choice) = simulate_cycle_checked(
+            &drive,
+            &c,
+            opts,
+            limits,
+            KernelRequest::Auto,
+            trace.then_some(&mut steps),
+        );
         (r, report, trace.then(|| TraceColumns::new(steps)), choice)
     });
     if strict && r.steps_outside_envelope > 0 {

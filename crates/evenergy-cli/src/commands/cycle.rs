@@ -5,8 +5,8 @@ use clap::Args;
 use evenergy::bounds::steep_grade_warning;
 use evenergy::cycle::Cycle;
 use evenergy::sim::{
-    simulate_cycle_limited, simulate_cycle_with, CycleOptions, CycleResult, Drive, KernelChoice,
-    KernelRequest, LimitReport, Limits, Trace,
+    simulate_cycle_checked, simulate_cycle_with, CycleOptions, CycleResult, Drive, KernelRequest,
+    LimitReport, Limits, Trace,
 };
 use evenergy::vehicle::load_vehicle;
 use evenergy_report::results_csv::write_trace;
@@ -170,28 +170,14 @@ pub fn run(a: &CycleArgs) -> anyhow::Result<()> {
         evenergy_report::figures::allocation::write_allocation_figure(p, &title, &alloc)?;
     }
     let mut trace = Trace::default();
-    let (r, report, choice) = if a.limits == Limits::Flag && a.trace.is_none() {
-        let (r, choice) = simulate_cycle_with(&drive, &c, opts, a.kernel);
-        (r, Default::default(), choice)
-    } else {
-        let limited = simulate_cycle_limited(
-            &drive,
-            &c,
-            opts,
-            a.limits,
-            a.trace.as_ref().map(|_| &mut trace),
-        );
-        let why = if a.limits == Limits::Enforce {
-            "--limits enforce"
-        } else {
-            "a per-step trace was asked for"
-        };
-        let choice = KernelChoice {
-            kernel: evenergy::sim::Kernel::General,
-            fallback: Some(why.to_string()),
-        };
-        (limited.result, limited.limits, choice)
-    };
+    let (r, report, choice) = simulate_cycle_checked(
+        &drive,
+        &c,
+        opts,
+        a.limits,
+        a.kernel,
+        a.trace.as_ref().map(|_| &mut trace),
+    );
     r.check_finite()?;
     let steepest = match a.grade_pct {
         Some(g) => steep_grade_warning("--grade-pct", g / 100.0),
@@ -236,7 +222,7 @@ pub fn run(a: &CycleArgs) -> anyhow::Result<()> {
         if let Some(why) = &choice.fallback {
             j["kernel_fallback"] = why.as_str().into();
         }
-        if a.limits == Limits::Enforce {
+        if let Some(report) = &report {
             j["limits"] = serde_json::to_value(report)?;
         }
         if let Some(t) = timing {
@@ -246,8 +232,8 @@ pub fn run(a: &CycleArgs) -> anyhow::Result<()> {
         return print_json(&j);
     }
     print_result(&r)?;
-    if a.limits == Limits::Enforce {
-        print_limits(&report)?;
+    if let Some(report) = &report {
+        print_limits(report)?;
     }
     if let Some(t) = timing {
         outln!("median run time: {:.1} us over {} runs", t * 1e6, a.repeat);

@@ -16,6 +16,7 @@
 //! rest. Energy per km is per distance actually driven.
 
 use super::cycle::{CycleOptions, CycleResult};
+use super::kernel::{simulate_cycle_with, Kernel, KernelChoice, KernelRequest};
 use super::ledger::{EnvelopeTally, Ledger};
 use super::step::{Drive, DriveState, OperatingState};
 use super::trace::Trace;
@@ -74,6 +75,36 @@ pub struct LimitedCycleResult {
     pub result: CycleResult,
     /// The trace report.
     pub limits: LimitReport,
+}
+
+/// A drive cycle as `evenergy cycle` runs it: under `limits`, with the kernel `request`
+/// allows, and a per-step trace when one is given. Enforced limits and a trace run the
+/// general step, and the choice says so. The result, the limit report (under `Enforce`
+/// only) and the kernel that ran.
+pub fn simulate_cycle_checked(
+    drive: &Drive,
+    cycle: &Cycle,
+    options: CycleOptions,
+    limits: Limits,
+    request: KernelRequest,
+    trace: Option<&mut Trace>,
+) -> (CycleResult, Option<LimitReport>, KernelChoice) {
+    if limits == Limits::Flag && trace.is_none() {
+        let (r, choice) = simulate_cycle_with(drive, cycle, options, request);
+        return (r, None, choice);
+    }
+    let why = if limits == Limits::Enforce {
+        "--limits enforce"
+    } else {
+        "a per-step trace was asked for"
+    };
+    let run = simulate_cycle_limited(drive, cycle, options, limits, trace);
+    let choice = KernelChoice {
+        kernel: Kernel::General,
+        fallback: Some(why.to_string()),
+    };
+    let report = (limits == Limits::Enforce).then_some(run.limits);
+    (run.result, report, choice)
 }
 
 /// True when a motoring step keeps every limit (braking and balanced always do).

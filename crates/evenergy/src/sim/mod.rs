@@ -18,8 +18,8 @@ pub use cycle::{simulate_cycle, simulate_cycle_ledger, CycleOptions, CycleResult
 pub use kernel::{simulate_cycle_with, Kernel, KernelChoice, KernelRequest};
 pub use ledger::{EnvelopeTally, Ledger};
 pub use limits::{
-    enforce_profile, run_route_limited, simulate_cycle_limited, LimitReport, LimitedCycleResult,
-    Limits, TRACE_TOLERANCE_KMH,
+    enforce_profile, run_route_limited, simulate_cycle_checked, simulate_cycle_limited,
+    LimitReport, LimitedCycleResult, Limits, TRACE_TOLERANCE_KMH,
 };
 pub use optimum::{optimum, speed_range, OptimumResult, SpeedRange};
 pub use steady::{steady, SteadyResult};
